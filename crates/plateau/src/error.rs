@@ -1,0 +1,16 @@
+//! The crate's top-level error, wrapping the error of each layer.
+
+/// Any error plateau's library can return.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The triangles do not form a simplicial surface.
+    #[error(transparent)]
+    Mesh(#[from] crate::mesh::MeshError),
+    /// Reading or writing a mesh file failed.
+    #[error(transparent)]
+    Io(#[from] crate::io::IoError),
+    /// A shape generator was given parameters outside its domain.
+    #[error(transparent)]
+    Shape(#[from] crate::shapes::ShapeError),
+}

@@ -1,0 +1,1 @@
+//! Triangulation of polygon faces read from files (to be written).

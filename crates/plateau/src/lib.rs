@@ -1,0 +1,28 @@
+//! # plateau
+//!
+//! Discrete minimal surfaces and discrete differential geometry on simplicial surfaces, after
+//! K. Polthier, *Computational Aspects of Discrete Minimal Surfaces*, and M. Wardetzky,
+//! *Convergence of the Cotangent Formula*.
+//!
+//! Connectivity ([`mesh::SurfaceMesh`]) is kept apart from geometry ([`geometry::Positions`],
+//! [`geometry::EdgeLengths`]); every measurement is a free function of the two.
+//!
+//! ```
+//! use plateau::{geometry, shapes};
+//!
+//! // A discrete minimal catenoid of Polthier's Theorem 63 ...
+//! let cat = shapes::discrete_catenoid(&shapes::DiscreteCatenoid::default()).unwrap();
+//! // ... has vanishing area gradient (Definition 46) at every interior vertex.
+//! let grad = geometry::area_gradient(&cat.mesh, &cat.positions);
+//! for v in cat.mesh.vertices().filter(|&v| !cat.mesh.is_boundary_vertex(v)) {
+//!     assert!(grad[v].length() < 1e-12);
+//! }
+//! ```
+
+pub mod error;
+pub mod geometry;
+pub mod io;
+pub mod mesh;
+pub mod shapes;
+
+pub use error::Error;
