@@ -26,3 +26,6 @@ pub mod mesh;
 pub mod shapes;
 
 pub use error::Error;
+
+#[cfg(test)]
+mod test_util;

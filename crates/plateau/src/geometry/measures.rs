@@ -254,3 +254,251 @@ pub fn degenerate_faces(mesh: &SurfaceMesh, pos: &Positions, tol: f64) -> Vec<Fa
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::intrinsic;
+    use crate::mesh::{SurfaceMesh, VertexId};
+    use crate::test_util;
+    use std::f64::consts::{PI, TAU};
+
+    /// Worst absolute difference between two vector fields, with the vertex where it occurs.
+    fn worst(a: &VertexData<DVec3>, b: &VertexData<DVec3>) -> (f64, usize) {
+        a.as_slice()
+            .iter()
+            .zip(b.as_slice())
+            .enumerate()
+            .map(|(i, (x, y))| ((*x - *y).length(), i))
+            .fold((0.0, 0), |m, c| if c.0 > m.0 { c } else { m })
+    }
+
+    fn meshes() -> Vec<(&'static str, SurfaceMesh, Positions)> {
+        let (t, tp) = test_util::tetrahedron();
+        let (o, op) = test_util::torus(9, 7, 0.05, 3);
+        let (g, gp) = test_util::grid(6, 5, 0.3, 0.3, 5);
+        vec![
+            ("tetrahedron", t, tp),
+            ("torus", o, op),
+            ("lifted grid", g, gp),
+        ]
+    }
+
+    #[test]
+    fn equilateral_triangle_cotangents() {
+        let m = SurfaceMesh::from_triangles(3, &[[0, 1, 2]]).unwrap();
+        let p = Positions::from_vec(vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(0.5, 3f64.sqrt() / 2.0, 0.0),
+        ]);
+        for c in face_cotans(&m, &p)[FaceId(0)] {
+            assert!((c - 1.0 / 3f64.sqrt()).abs() < 1e-15, "{c}");
+        }
+        for a in face_angles(&m, &p)[FaceId(0)] {
+            assert!((a - PI / 3.0).abs() < 1e-15);
+        }
+        // Boundary edges carry the single term ½ cot(π/3).
+        for w in edge_cot_weights(&m, &p).as_slice() {
+            assert!((w - 0.5 / 3f64.sqrt()).abs() < 1e-15);
+        }
+        assert!((total_area(&m, &p) - 3f64.sqrt() / 4.0).abs() < 1e-15);
+        assert_eq!(face_normals(&m, &p)[FaceId(0)], DVec3::Z);
+    }
+
+    #[test]
+    fn unit_square_diagonal_has_zero_weight() {
+        let m = SurfaceMesh::from_triangles(4, &[[0, 1, 2], [0, 2, 3]]).unwrap();
+        let p = Positions::from_vec(vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::Y,
+        ]);
+        let w = edge_cot_weights(&m, &p);
+        let d = m.find_edge(VertexId(0), VertexId(2)).unwrap();
+        assert!(w[d].abs() < 1e-16, "cot(π/2) = {}", w[d]);
+        let side = m.find_edge(VertexId(0), VertexId(1)).unwrap();
+        assert!((w[side] - 0.5).abs() < 1e-15); // ½ cot(π/4)
+        assert!((total_area(&m, &p) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn cotangent_area_formula_agrees_with_cross_product() {
+        for (name, m, p) in meshes() {
+            let a = face_areas(&m, &p);
+            let b = face_areas_cotan(&m, &p);
+            for f in m.faces() {
+                assert!(
+                    (a[f] - b[f]).abs() <= 1e-14 * a[f].max(1e-300) * 10.0,
+                    "{name} {f}: {} vs {}",
+                    a[f],
+                    b[f]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn area_gradient_two_formulas_and_finite_differences() {
+        for (name, m, p) in meshes() {
+            let g33 = area_gradient(&m, &p);
+            let g38 = area_gradient_cotan(&m, &p);
+            let (err, at) = worst(&g33, &g38);
+            assert!(
+                err < 1e-13,
+                "{name}: eq. 3.3 vs 3.8 differ by {err} at vertex {at}"
+            );
+            // Central differences of the total area.
+            let eps = 1e-6;
+            for v in m.vertices() {
+                for axis in 0..3 {
+                    let mut q = p.clone();
+                    q[v][axis] += eps;
+                    let up = total_area(&m, &q);
+                    q[v][axis] -= 2.0 * eps;
+                    let down = total_area(&m, &q);
+                    let fd = (up - down) / (2.0 * eps);
+                    assert!(
+                        (fd - g33[v][axis]).abs() < 1e-7,
+                        "{name} {v} axis {axis}: fd {fd} vs {}",
+                        g33[v][axis]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn volume_gradient_matches_finite_differences() {
+        for (name, m, p) in meshes() {
+            let g = volume_gradient(&m, &p);
+            let eps = 1e-6;
+            for v in m.vertices() {
+                for axis in 0..3 {
+                    let mut q = p.clone();
+                    q[v][axis] += eps;
+                    let up = cone_volume(&m, &q);
+                    q[v][axis] -= 2.0 * eps;
+                    let down = cone_volume(&m, &q);
+                    let fd = (up - down) / (2.0 * eps);
+                    assert!((fd - g[v][axis]).abs() < 1e-7, "{name} {v} axis {axis}");
+                }
+            }
+            // Remark 44: at interior vertices q × r may be replaced by 2·area·N.
+            let (areas, normals) = (face_areas(&m, &p), face_normals(&m, &p));
+            let mut alt = VertexData::filled(m.n_vertices(), DVec3::ZERO);
+            for f in m.faces() {
+                for v in m.face_vertices(f) {
+                    alt[v] += 2.0 * areas[f] * normals[f] / 6.0;
+                }
+            }
+            for v in m.vertices().filter(|&v| !m.is_boundary_vertex(v)) {
+                assert!((alt[v] - g[v]).length() < 1e-13, "{name} Remark 44 at {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn tetrahedron_volume_and_closedness() {
+        let (m, p) = test_util::tetrahedron();
+        // Regular tetrahedron inscribed in the cube [-1,1]³: volume 8/3.
+        assert!((enclosed_volume(&m, &p).unwrap() - 8.0 / 3.0).abs() < 1e-14);
+        // Translation invariance of a closed surface's volume.
+        let q = p.map(|x| *x + DVec3::new(3.0, -2.0, 7.0));
+        assert!((enclosed_volume(&m, &q).unwrap() - 8.0 / 3.0).abs() < 1e-13);
+        let (g, gp) = test_util::grid(3, 3, 0.0, 0.0, 1);
+        assert_eq!(enclosed_volume(&g, &gp), None);
+    }
+
+    #[test]
+    fn gauss_bonnet() {
+        for (name, m, p) in meshes() {
+            let total: f64 = vertex_angle_defects(&m, &p).as_slice().iter().sum();
+            let expected = TAU * m.euler_characteristic() as f64;
+            assert!(
+                (total - expected).abs() < 1e-11,
+                "{name}: {total} vs {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn intrinsic_and_extrinsic_agree() {
+        for (name, m, p) in meshes() {
+            let l = edge_lengths(&m, &p);
+            let (a, b) = (face_areas(&m, &p), intrinsic::face_areas(&m, &l));
+            let (c, d) = (halfedge_cotans(&m, &p), intrinsic::halfedge_cotans(&m, &l));
+            for f in m.faces() {
+                assert!((a[f] - b[f]).abs() < 1e-14 * 10.0, "{name} area {f}");
+            }
+            for h in m.halfedges() {
+                assert!(
+                    (c[h] - d[h]).abs() < 1e-10 * c[h].abs().max(1.0),
+                    "{name} cot {h:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn scaling_laws() {
+        let (m, p) = test_util::torus(8, 6, 0.05, 9);
+        let s = 2.5;
+        let q = p.map(|x| *x * s);
+        assert!((total_area(&m, &q) - s * s * total_area(&m, &p)).abs() < 1e-12);
+        let (w, ws) = (edge_cot_weights(&m, &p), edge_cot_weights(&m, &q));
+        for e in m.edges() {
+            assert!(
+                (w[e] - ws[e]).abs() < 1e-12,
+                "cot weights are scale-invariant"
+            );
+        }
+        let (g, gs) = (area_gradient(&m, &p), area_gradient(&m, &q));
+        for v in m.vertices() {
+            assert!((gs[v] - s * g[v]).length() < 1e-12, "H scales like length");
+        }
+    }
+
+    #[test]
+    fn needles_give_finite_cotangents_and_degenerate_faces_are_found() {
+        let m = SurfaceMesh::from_triangles(4, &[[0, 1, 2], [0, 2, 3]]).unwrap();
+        let p = Positions::from_vec(vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(0.5, 1e-9, 0.0),
+            DVec3::new(0.5, -1.0, 1e-30),
+        ]);
+        let c = face_cotans(&m, &p);
+        assert!(c[FaceId(0)].iter().all(|x| x.is_finite()));
+        assert!(
+            c[FaceId(0)][2] < -1e8,
+            "the flat angle has a huge negative cotangent"
+        );
+        assert_eq!(degenerate_faces(&m, &p, 1e-8), vec![FaceId(0)]);
+        assert!(degenerate_faces(&m, &p, DEGENERATE_TOLERANCE).is_empty());
+        let collapsed = Positions::from_vec(vec![DVec3::ZERO, DVec3::X, DVec3::X, DVec3::Y]);
+        assert_eq!(
+            degenerate_faces(&m, &collapsed, DEGENERATE_TOLERANCE),
+            vec![FaceId(0)]
+        );
+        let nan = Positions::from_vec(vec![DVec3::ZERO, DVec3::X, DVec3::NAN, DVec3::Y]);
+        assert_eq!(degenerate_faces(&m, &nan, DEGENERATE_TOLERANCE).len(), 2);
+    }
+
+    #[test]
+    fn min_angle_and_mesh_size() {
+        let (m, p) = test_util::grid(4, 4, 0.0, 0.0, 1);
+        assert!((min_angle(&m, &p).unwrap() - PI / 4.0).abs() < 1e-15);
+        assert!((mesh_size(&m, &p) - 2f64.sqrt() / 4.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn jittered_planar_grid_keeps_its_area_and_an_in_plane_gradient() {
+        // A planar mesh: the area gradient lies in the plane at every vertex.
+        let (m, p) = test_util::grid(7, 6, 0.3, 0.0, 11);
+        assert!((total_area(&m, &p) - 1.0).abs() < 1e-14);
+        let g = area_gradient(&m, &p);
+        assert!(m.vertices().all(|v| g[v].z.abs() < 1e-15));
+    }
+}

@@ -771,3 +771,241 @@ pub struct Components {
     /// Component of each vertex; `None` for unreferenced vertices.
     pub vertex: Vec<Option<u32>>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_util;
+
+    fn build(n: usize, t: &[[u32; 3]]) -> Result<SurfaceMesh, MeshError> {
+        SurfaceMesh::from_triangles(n, t)
+    }
+
+    #[test]
+    fn tetrahedron_counts_and_links() {
+        let (m, _) = test_util::tetrahedron();
+        assert_eq!((m.n_vertices(), m.n_edges(), m.n_faces()), (4, 6, 4));
+        assert_eq!(m.euler_characteristic(), 2);
+        assert_eq!(m.genus(), 0);
+        assert!(m.is_closed());
+        assert!(m.boundary_loops().is_empty());
+        for v in m.vertices() {
+            let link = m.link(v);
+            assert!(link.closed);
+            assert_eq!(link.vertices.len(), 3);
+            assert_eq!(link.edges.len(), 3);
+            assert_eq!(m.valence(v), 3);
+            assert!(!link.vertices.contains(&v));
+            // Link edge k joins link vertices k and k+1.
+            for k in 0..3 {
+                let [a, b] = m.edge_vertices(link.edges[k]);
+                let (x, y) = (link.vertices[k], link.vertices[(k + 1) % 3]);
+                assert!((a, b) == (x, y) || (a, b) == (y, x));
+            }
+            let star = m.star(v);
+            assert_eq!(star.faces.len(), 3);
+            assert_eq!(star.edges.len(), 6);
+            assert_eq!(star.vertices.len(), 4);
+        }
+        for h in m.halfedges() {
+            let t = m.twin(h).unwrap();
+            assert_eq!(m.twin(t), Some(h));
+            assert_eq!((m.tail(t), m.head(t)), (m.head(h), m.tail(h)));
+            assert_eq!(m.edge(t), m.edge(h));
+            assert_eq!(m.next(m.next(m.next(h))), h);
+            assert_eq!(m.prev(m.next(h)), h);
+        }
+    }
+
+    #[test]
+    fn square_boundary_star_and_link() {
+        // 3---2
+        // | / |
+        // 0---1
+        let m = build(4, &[[0, 1, 2], [0, 2, 3]]).unwrap();
+        assert_eq!((m.n_edges(), m.n_boundary_edges()), (5, 4));
+        assert_eq!(m.euler_characteristic(), 1);
+        assert_eq!(m.genus(), 0);
+        let loops = m.boundary_loops();
+        assert_eq!(loops.len(), 1);
+        assert_eq!(
+            loops[0].vertices(&m),
+            vec![VertexId(0), VertexId(1), VertexId(2), VertexId(3)]
+        );
+        assert!(m.vertices().all(|v| m.is_boundary_vertex(v)));
+        // Vertex 0: a half-disk with link path 1 -> 2 -> 3.
+        let link = m.link(VertexId(0));
+        assert!(!link.closed);
+        assert_eq!(link.vertices, vec![VertexId(1), VertexId(2), VertexId(3)]);
+        assert_eq!(m.valence(VertexId(0)), 3);
+        assert_eq!(m.valence(VertexId(1)), 2);
+        // The diagonal is interior; its link is the two opposite corners.
+        let d = m.find_edge(VertexId(0), VertexId(2)).unwrap();
+        assert!(!m.is_boundary_edge(d));
+        let mut opp = m.link_edge(d).vertices;
+        opp.sort();
+        assert_eq!(opp, vec![VertexId(1), VertexId(3)]);
+        assert_eq!(m.star_edge(d).faces.len(), 2);
+        assert_eq!(m.star_edge(d).edges.len(), 5);
+        let b = m.find_edge(VertexId(0), VertexId(1)).unwrap();
+        assert!(m.is_boundary_edge(b));
+        assert_eq!(m.edge_faces(b).1, None);
+        assert_eq!(m.link_edge(b).vertices, vec![VertexId(2)]);
+    }
+
+    #[test]
+    fn interior_vertex_of_a_hexagon_fan() {
+        let t: Vec<[u32; 3]> = (0..6).map(|k| [0, 1 + k, 1 + (k + 1) % 6]).collect();
+        let m = build(7, &t).unwrap();
+        assert!(!m.is_boundary_vertex(VertexId(0)));
+        assert_eq!(m.valence(VertexId(0)), 6);
+        let link = m.link(VertexId(0));
+        assert!(link.closed);
+        assert_eq!(link.vertices, (1..7).map(VertexId).collect::<Vec<_>>());
+        assert_eq!(m.boundary_loops()[0].len(), 6);
+    }
+
+    #[test]
+    fn torus_has_genus_one() {
+        let (m, _) = test_util::torus(6, 5, 0.0, 1);
+        assert_eq!((m.n_vertices(), m.n_edges(), m.n_faces()), (30, 90, 60));
+        assert_eq!(m.euler_characteristic(), 0);
+        assert_eq!(m.genus(), 1);
+        assert_eq!(m.components().count, 1);
+    }
+
+    #[test]
+    fn cylinder_has_two_boundary_loops() {
+        // A band of 5 quads closed around.
+        let n = 5u32;
+        let mut t = Vec::new();
+        for i in 0..n {
+            let (a, b, c, d) = (i, (i + 1) % n, (i + 1) % n + n, i + n);
+            t.push([a, b, c]);
+            t.push([a, c, d]);
+        }
+        let m = build(10, &t).unwrap();
+        assert_eq!(m.euler_characteristic(), 0);
+        assert_eq!(m.genus(), 0);
+        let loops = m.boundary_loops();
+        assert_eq!(loops.len(), 2);
+        assert!(loops.iter().all(|l| l.len() == 5));
+    }
+
+    #[test]
+    fn components_and_unreferenced_vertices() {
+        let m = build(8, &[[0, 1, 2], [3, 4, 5]]).unwrap();
+        assert_eq!(m.components().count, 2);
+        assert_eq!(m.n_unreferenced_vertices(), 2);
+        assert!(m.is_unreferenced(VertexId(7)));
+        assert!(!m.is_boundary_vertex(VertexId(7)));
+        assert_eq!(m.outgoing(VertexId(7)).count(), 0);
+        assert_eq!(m.euler_characteristic(), 2);
+        assert_eq!(m.component_genera(), vec![0, 0]);
+    }
+
+    #[test]
+    fn rejects_index_out_of_range_and_repeated_vertex() {
+        assert_eq!(
+            build(3, &[[0, 1, 3]]).unwrap_err(),
+            MeshError::VertexOutOfRange {
+                face: FaceId(0),
+                vertex: 3,
+                n_vertices: 3
+            }
+        );
+        assert_eq!(
+            build(3, &[[0, 1, 2], [2, 1, 1]]).unwrap_err(),
+            MeshError::RepeatedVertex {
+                face: FaceId(1),
+                vertex: VertexId(1)
+            }
+        );
+    }
+
+    #[test]
+    fn rejects_duplicate_faces_in_either_orientation() {
+        let same = build(4, &[[0, 1, 2], [2, 3, 0], [1, 2, 0]]).unwrap_err();
+        assert_eq!(
+            same,
+            MeshError::DuplicateFace {
+                face: FaceId(2),
+                first: FaceId(0)
+            }
+        );
+        let flipped = build(3, &[[0, 1, 2], [0, 2, 1]]).unwrap_err();
+        assert_eq!(
+            flipped,
+            MeshError::DuplicateFace {
+                face: FaceId(1),
+                first: FaceId(0)
+            }
+        );
+    }
+
+    #[test]
+    fn rejects_non_manifold_edge() {
+        // Three triangles on the edge (0, 1).
+        let err = build(5, &[[0, 1, 2], [1, 0, 3], [0, 1, 4]]).unwrap_err();
+        assert_eq!(
+            err,
+            MeshError::NonManifoldEdge {
+                vertices: [VertexId(0), VertexId(1)],
+                faces: vec![FaceId(0), FaceId(1), FaceId(2)]
+            }
+        );
+        assert!(err.to_string().contains("(0, 1)"), "{err}");
+    }
+
+    #[test]
+    fn rejects_bowtie_and_touching_cones() {
+        // Two triangles sharing only vertex 0.
+        let err = build(5, &[[0, 1, 2], [0, 3, 4]]).unwrap_err();
+        assert_eq!(
+            err,
+            MeshError::NonManifoldVertex {
+                vertex: VertexId(0),
+                fans: 2
+            }
+        );
+        // Two closed cones (tetrahedra) touching at their tip, vertex 0.
+        let t = [
+            [0, 1, 2],
+            [0, 2, 3],
+            [0, 3, 1],
+            [1, 3, 2],
+            [0, 4, 5],
+            [0, 5, 6],
+            [0, 6, 4],
+            [4, 6, 5],
+        ];
+        let err = build(7, &t).unwrap_err();
+        assert_eq!(
+            err,
+            MeshError::NonManifoldVertex {
+                vertex: VertexId(0),
+                fans: 2
+            }
+        );
+        assert!(err.to_string().contains("vertex 0"), "{err}");
+    }
+
+    #[test]
+    fn rejects_inconsistent_orientation() {
+        let err = build(4, &[[0, 1, 2], [0, 3, 2]]).unwrap_err();
+        assert_eq!(
+            err,
+            MeshError::InconsistentOrientation {
+                vertices: [VertexId(2), VertexId(0)],
+                faces: [FaceId(0), FaceId(1)]
+            }
+        );
+    }
+
+    #[test]
+    fn empty_mesh_is_valid() {
+        let m = build(0, &[]).unwrap();
+        assert_eq!(m.n_faces(), 0);
+        assert_eq!(m.euler_characteristic(), 0);
+    }
+}
