@@ -20,8 +20,10 @@
 //! ```
 
 pub mod error;
+pub mod fem;
 pub mod geometry;
 pub mod io;
+pub mod linalg;
 pub mod mesh;
 pub mod shapes;
 
