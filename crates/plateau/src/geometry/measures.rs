@@ -502,3 +502,31 @@ mod tests {
         assert!(m.vertices().all(|v| g[v].z.abs() < 1e-15));
     }
 }
+
+#[cfg(test)]
+mod properties {
+    use super::*;
+    use crate::test_util;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Under random vertex jitter: eq. (3.3) = eq. (3.8), Gauss–Bonnet, and the gradients are
+        /// translation-invariant with zero sum on a closed surface (area is translation-invariant).
+        #[test]
+        fn identities_survive_jitter(seed in any::<u64>(), jitter in 0.0f64..0.2) {
+            let (m, p) = test_util::torus(7, 5, jitter, seed | 1);
+            let (a, b) = (area_gradient(&m, &p), area_gradient_cotan(&m, &p));
+            for v in m.vertices() {
+                prop_assert!((a[v] - b[v]).length() < 1e-12, "{v}: {} vs {}", a[v], b[v]);
+            }
+            let sum: DVec3 = a.as_slice().iter().copied().sum();
+            prop_assert!(sum.length() < 1e-12);
+            let defects: f64 = vertex_angle_defects(&m, &p).as_slice().iter().sum();
+            prop_assert!(defects.abs() < 1e-10, "torus: Σ defects = {defects}");
+            let vol_grad: DVec3 = volume_gradient(&m, &p).as_slice().iter().copied().sum();
+            prop_assert!(vol_grad.length() < 1e-12, "closed: Σ ∇vol = {vol_grad}");
+        }
+    }
+}
