@@ -501,6 +501,9 @@ fn max_principle_counterexample() {
             assert!(h.abs() < 1e-12, "u = 2: h = {h} should be on the hull");
         }
     }
+    // The paper gives no closed form for h; numerically h(1) agrees with 1 − √2 to round-off.
+    let h1 = shapes::max_principle_centre_height(1.0).unwrap();
+    assert!((h1 - (1.0 - 2f64.sqrt())).abs() < 1e-14, "{h1}");
 }
 
 #[test]

@@ -4,7 +4,7 @@
 //! plus a free function returning a [`Shape`] (connectivity plus positions) or a [`ShapeError`]
 //! naming the parameter that is out of range. No generator panics on any parameter value.
 //!
-//! - [`grid`]: rectangular grids with four diagonal patterns and the Z×Z patch of Polthier
+//! - [`grid`](mod@grid): rectangular grids with four diagonal patterns and the Z×Z patch of Polthier
 //!   Example 23;
 //! - [`platonic`]: octahedron and icospheres;
 //! - [`revolution`]: disk, annulus, cylinder band, torus, samples of the smooth catenoid and
@@ -13,7 +13,7 @@
 //!   Corollary 64) and helicoids (Theorem 66);
 //! - [`counterexamples`]: the Schwarz lantern, Wardetzky's 4–8 cylinder (§3.4) and Polthier's
 //!   counterexample to the maximum principle (§3.4);
-//! - [`catalog`]: the table of shapes and parameters behind `plateau generate`.
+//! - [`catalog`](mod@catalog): the table of shapes and parameters behind `plateau generate`.
 //!
 //! Closed surfaces are oriented with outward normals, so
 //! [`enclosed_volume`](crate::geometry::enclosed_volume) is positive.
