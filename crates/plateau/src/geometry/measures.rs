@@ -250,7 +250,8 @@ pub fn degenerate_faces(mesh: &SurfaceMesh, pos: &Positions, tol: f64) -> Vec<Fa
                 .length_squared()
                 .max((r - q).length_squared())
                 .max((p - r).length_squared());
-            !(two_area > tol * lmax)
+            // NaN compares as unordered, so non-finite faces count as degenerate.
+            two_area.partial_cmp(&(tol * lmax)) != Some(std::cmp::Ordering::Greater)
         })
         .collect()
 }

@@ -1,0 +1,34 @@
+//! One module per subcommand.
+
+use std::process::ExitCode;
+
+use crate::args::{Cli, Command};
+
+mod convert;
+mod generate;
+mod info;
+
+pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Info(a) => info::run(&a),
+        Command::Generate(a) => generate::run(&a),
+        Command::Convert(a) => convert::run(&a, false),
+        Command::Orient(a) => convert::run(&a, true),
+        Command::Completions { shell } => {
+            use clap::CommandFactory;
+            let mut cmd = Cli::command();
+            clap_complete::generate(shell, &mut cmd, "plateau", &mut std::io::stdout());
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+/// Creates the directory an output file goes into, so `-o out/x.obj` works on a fresh checkout.
+pub fn prepare_output(path: &std::path::Path) -> anyhow::Result<()> {
+    use anyhow::Context;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the directory {}", dir.display()))?;
+    }
+    Ok(())
+}

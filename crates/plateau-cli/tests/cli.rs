@@ -1,0 +1,160 @@
+//! Runs the real `plateau` binary on generated meshes.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn plateau(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_plateau"))
+        .args(args)
+        .output()
+        .expect("the plateau binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = plateau(args);
+    assert!(
+        out.status.success(),
+        "plateau {args:?} failed with {:?}: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn info(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&ok(&["info", path.to_str().unwrap(), "--json"])).unwrap()
+}
+
+#[test]
+fn icosphere_info_reports_sphere_topology() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("sphere.ply");
+    ok(&[
+        "generate",
+        "icosphere",
+        "--level",
+        "2",
+        "-o",
+        f.to_str().unwrap(),
+    ]);
+    let j = info(&f);
+    assert_eq!(j["vertices"], 162);
+    assert_eq!(j["edges"], 480);
+    assert_eq!(j["faces"], 320);
+    assert_eq!(j["euler_characteristic"], 2);
+    assert_eq!(j["genus"], 0);
+    assert_eq!(j["boundary_loops"], 0);
+    assert_eq!(j["orientable"], true);
+    let vol = j["volume"].as_f64().unwrap();
+    let sphere = 4.0 * std::f64::consts::PI / 3.0;
+    assert!(vol < sphere && vol > 0.95 * sphere, "volume {vol}");
+}
+
+#[test]
+fn torus_has_genus_one_and_disk_has_boundary() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = dir.path().join("torus.obj");
+    ok(&["generate", "torus", "-o", t.to_str().unwrap()]);
+    let j = info(&t);
+    assert_eq!(j["euler_characteristic"], 0);
+    assert_eq!(j["genus"], 1);
+    let d = dir.path().join("disk.off");
+    ok(&["generate", "disk", "-o", d.to_str().unwrap()]);
+    let j = info(&d);
+    assert_eq!(j["euler_characteristic"], 1);
+    assert_eq!(j["boundary_loops"], 1);
+    assert!(j["volume"].is_null());
+}
+
+#[test]
+fn convert_round_trips_through_every_format() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("cat.obj");
+    ok(&["generate", "discrete-catenoid", "-o", src.to_str().unwrap()]);
+    let reference = info(&src);
+    for ext in ["off", "ply", "stl", "jvx"] {
+        let dst = dir.path().join(format!("cat.{ext}"));
+        ok(&["convert", src.to_str().unwrap(), dst.to_str().unwrap()]);
+        let j = info(&dst);
+        for key in [
+            "vertices",
+            "edges",
+            "faces",
+            "boundary_loops",
+            "euler_characteristic",
+        ] {
+            assert_eq!(j[key], reference[key], "{ext}: {key}");
+        }
+        let (a, b) = (
+            j["area"].as_f64().unwrap(),
+            reference["area"].as_f64().unwrap(),
+        );
+        // STL stores single precision.
+        assert!((a - b).abs() < 1e-5 * b, "{ext}: area {a} vs {b}");
+    }
+}
+
+#[test]
+fn malformed_file_names_its_line_and_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.obj");
+    std::fs::write(&f, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n").unwrap();
+    let out = plateau(&["info", f.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.obj:4"), "{err}");
+}
+
+#[test]
+fn non_manifold_edge_is_reported_with_its_vertices() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("fin.obj");
+    std::fs::write(
+        &f,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n",
+    )
+    .unwrap();
+    let j = info(&f);
+    assert_eq!(j["manifold"], false);
+    let problem = j["problem"].as_str().unwrap();
+    assert!(problem.contains("non-manifold edge (0, 1)"), "{problem}");
+    assert!(problem.contains("line 8"), "{problem}");
+    // Converting it is an error, exit status 2.
+    let out = plateau(&[
+        "convert",
+        f.to_str().unwrap(),
+        dir.path().join("x.off").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn orient_repairs_a_flipped_face() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("flip.obj");
+    std::fs::write(&f, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 4 3\n").unwrap();
+    let j = info(&f);
+    assert_eq!(j["coherently_oriented"], false);
+    assert_eq!(j["orientable"], true);
+    assert_eq!(j["euler_characteristic"], 1);
+    let g = dir.path().join("fixed.obj");
+    ok(&["orient", f.to_str().unwrap(), g.to_str().unwrap()]);
+    assert_eq!(info(&g)["coherently_oriented"], true);
+}
+
+#[test]
+fn generate_rejects_unknown_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = plateau(&[
+        "generate",
+        "icosphere",
+        "--no-such-param",
+        "3",
+        "-o",
+        dir.path().join("x.obj").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = plateau(&["generate", "icosphere", "--level", "-3", "-o", "x.obj"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!Path::new("x.obj").exists());
+}
