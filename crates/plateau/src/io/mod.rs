@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 use crate::geometry::{DVec3, Positions};
 use crate::mesh::{MeshError, SurfaceMesh};
 
+mod common;
 mod jvx;
 mod obj;
 mod off;
@@ -290,6 +291,10 @@ pub fn load(path: &Path, format: Option<Format>) -> Result<LoadedMesh, IoError> 
 }
 
 /// Encodes a triangle list (which need not be a manifold: a triangle soup is fine) into bytes.
+///
+/// The indices are not checked: the index-based formats write them as given, and STL, which
+/// stores coordinates, writes NaN for a corner outside `positions`. [`write_triangles`] checks
+/// them first.
 pub fn encode(
     positions: &[DVec3],
     triangles: &[[u32; 3]],
@@ -333,7 +338,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
 /// Writes triangles (a surface or a triangle soup) to `path` atomically.
 ///
 /// # Errors
-/// [`IoError::UnknownFormat`] and [`IoError::Os`].
+/// [`IoError::UnknownFormat`], [`IoError::Os`], and [`IoError::InvalidMesh`] (with
+/// [`MeshError::VertexOutOfRange`]) if a triangle refers to a vertex outside `positions`; nothing
+/// is written then.
 pub fn write_triangles(
     path: &Path,
     format: Option<Format>,
@@ -342,6 +349,19 @@ pub fn write_triangles(
     options: WriteOptions,
 ) -> Result<(), IoError> {
     let format = resolve(path, format)?;
+    for (f, t) in triangles.iter().enumerate() {
+        if let Some(&v) = t.iter().find(|&&v| v as usize >= positions.len()) {
+            return Err(IoError::InvalidMesh {
+                path: path.to_path_buf(),
+                line: None,
+                source: MeshError::VertexOutOfRange {
+                    face: crate::mesh::FaceId(u32::try_from(f).unwrap_or(u32::MAX)),
+                    vertex: u64::from(v),
+                    n_vertices: positions.len(),
+                },
+            });
+        }
+    }
     write_atomic(path, &encode(positions, triangles, format, options))
 }
 
