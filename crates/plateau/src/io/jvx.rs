@@ -229,7 +229,9 @@ pub(crate) fn read(bytes: &[u8]) -> Result<MeshBuffers, ParseError> {
             }
             Event::Eof => {
                 if let Some(open) = stack.last() {
-                    let line = lines.line_at(bytes.len());
+                    // The last line with content: a final newline does not start another.
+                    let end = bytes.len() - usize::from(bytes.ends_with(b"\n"));
+                    let line = lines.line_at(end);
                     return Err(ParseError::at(
                         line,
                         format!("the document ends before <{}> is closed", show(open)),

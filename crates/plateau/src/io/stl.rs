@@ -5,7 +5,7 @@
 //! `outer loop`, three `vertex` lines, `endloop`, `endfacet` … `endsolid`, several solids allowed).
 //! A file is binary when its length is exactly 84 + 50·count — some binary files begin their
 //! header with `solid`, so the first word alone does not decide — and ASCII otherwise when it starts
-//! with `solid`. STL stores each triangle's corners as coordinates, so corners whose coordinates
+//! with `solid` (and has no NUL byte after the first 80). STL stores each triangle's corners as coordinates, so corners whose coordinates
 //! are bitwise equal (after identifying −0 with +0) are merged into one vertex to recover the
 //! connectivity. The stored facet normals are ignored.
 //!
@@ -94,7 +94,10 @@ pub(crate) fn read(bytes: &[u8]) -> Result<MeshBuffers, ParseError> {
         }
     }
     let text_start = bytes.iter().position(|b| !b.is_ascii_whitespace());
-    if text_start.is_some_and(|i| bytes[i..].starts_with(b"solid")) {
+    let says_solid = text_start.is_some_and(|i| bytes[i..].starts_with(b"solid"));
+    // A NUL byte after the 80-byte header means a binary file whose size does not match its count.
+    let binary_body = declared.is_some() && bytes[80..].contains(&0);
+    if says_solid && !binary_body {
         return read_ascii(bytes);
     }
     match declared {
@@ -130,6 +133,27 @@ fn read_binary(data: &[u8], n: u32) -> Result<MeshBuffers, ParseError> {
         faces.push_triangle(t, None)?;
     }
     faces.finish(welder.positions)
+}
+
+/// A finite coordinate parsed straight to `f32`: STL is single precision, and parsing to `f32`
+/// directly (not through `f64`, which could round twice) reads a shortest `f32` decimal back exactly.
+fn parse_f32(tok: &[u8], line: usize) -> Result<f64, ParseError> {
+    // Checks that it is a number and finite, with the common messages.
+    parse_coord(tok, Some(line))?;
+    std::str::from_utf8(tok)
+        .ok()
+        .and_then(|s| s.parse::<f32>().ok())
+        .filter(|x| x.is_finite())
+        .map(f64::from)
+        .ok_or_else(|| {
+            ParseError::at(
+                line,
+                format!(
+                    "coordinate '{}' is outside the single-precision range",
+                    show(tok)
+                ),
+            )
+        })
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -176,7 +200,7 @@ fn read_ascii(bytes: &[u8]) -> Result<MeshBuffers, ParseError> {
                     let tok = t.next().ok_or_else(|| {
                         ParseError::at(n, format!("a vertex needs 3 coordinates, found only {i}"))
                     })?;
-                    *x = parse_coord(tok, Some(n))?;
+                    *x = parse_f32(tok, n)?;
                 }
                 if k >= 3 {
                     return Err(ParseError::at(n, "a facet has more than 3 vertices"));
