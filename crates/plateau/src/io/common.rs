@@ -57,6 +57,38 @@ impl Faces {
         Ok(())
     }
 
+    /// Number of triangles so far.
+    pub(crate) fn n_triangles(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Adds triangles, one polygon each, from a binary format (no lines).
+    pub(crate) fn extend_triangles(
+        &mut self,
+        tris: impl ExactSizeIterator<Item = [u32; 3]>,
+    ) -> Result<(), ParseError> {
+        let first = self.n_polygons;
+        let end = first
+            .checked_add(tris.len())
+            .filter(|&e| e < u32::MAX as usize)
+            .ok_or_else(|| ParseError::msg("too many faces (at most 2^32 - 1 are supported)"))?;
+        self.triangles.extend(tris);
+        // Both bounds are below u32::MAX, checked above.
+        self.triangle_polygon.extend(first as u32..end as u32);
+        self.n_polygons = end;
+        Ok(())
+    }
+
+    /// The first triangle at or after index `from` satisfying `bad`, with its index.
+    pub(crate) fn find_triangle_from(
+        &self,
+        from: usize,
+        bad: impl Fn(&[u32; 3]) -> bool,
+    ) -> Option<(usize, [u32; 3])> {
+        let tail = self.triangles.get(from..)?;
+        tail.iter().position(&bad).map(|k| (from + k, tail[k]))
+    }
+
     /// Adds a polygon read from `line` (for text formats).
     pub(crate) fn push_polygon(
         &mut self,

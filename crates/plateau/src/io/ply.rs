@@ -593,23 +593,37 @@ fn read_binary_faces(
     let mut r = 0;
     while r < e.count {
         if fast {
+            // The run of triangle records from here, taken in bulk.
             let rest = c.data.get(c.pos..).unwrap_or_default();
-            let mut used = 0;
-            let mut it = rest.chunks_exact(13);
-            for rec in &mut it {
-                if r >= e.count || rec[0] != 3 {
-                    break;
+            let left = usize::try_from(e.count - r).unwrap_or(usize::MAX);
+            let run = rest
+                .chunks_exact(13)
+                .take(left)
+                .take_while(|rec| rec[0] == 3)
+                .count();
+            let block = rest.get(..13 * run).unwrap_or_default();
+            let first = faces.n_triangles();
+            faces.extend_triangles(block.chunks_exact(13).map(|rec| {
+                [
+                    u32::from_le_bytes(arr(&rec[1..5])),
+                    u32::from_le_bytes(arr(&rec[5..9])),
+                    u32::from_le_bytes(arr(&rec[9..13])),
+                ]
+            }))?;
+            // As `int` the top bit is a sign; as `uint`, u32::MAX is no vertex either.
+            let bad = if item == Ty::I32 {
+                faces.find_triangle_from(first, |t| t.iter().any(|&v| v > i32::MAX as u32))
+            } else {
+                faces.find_triangle_from(first, |t| t.contains(&u32::MAX))
+            };
+            if let Some((k, t)) = bad {
+                let at = r + (k - first) as u64;
+                for v in t {
+                    to_index(idx(&v.to_le_bytes()), at)?;
                 }
-                let t = [
-                    to_index(idx(&rec[1..5]), r)?,
-                    to_index(idx(&rec[5..9]), r)?,
-                    to_index(idx(&rec[9..13]), r)?,
-                ];
-                faces.push_triangle(t, None)?;
-                used += 13;
-                r += 1;
             }
-            c.pos += used;
+            c.pos += 13 * run;
+            r += run as u64;
             if r >= e.count {
                 break;
             }
