@@ -1,4 +1,4 @@
-//! Mesh files: OBJ, OFF, PLY (ASCII and binary little-endian), STL (ASCII and binary) and
+//! Mesh files: OBJ, OFF, PLY (ASCII, binary little- and big-endian), STL (ASCII and binary) and
 //! JavaView's JVX (the `<points>`/`<p>` and `<faces>`/`<f>` elements of Polthier §3.4).
 //!
 //! Reading is two steps: a format parser produces [`MeshBuffers`] (positions, triangles, and for
