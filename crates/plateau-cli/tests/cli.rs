@@ -158,3 +158,33 @@ fn generate_rejects_unknown_parameters() {
     assert_eq!(out.status.code(), Some(2));
     assert!(!Path::new("x.obj").exists());
 }
+
+#[test]
+fn the_readme_main_job_shows_a_discrete_minimal_catenoid() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("out").join("catenoid.obj");
+    let f = f.to_str().unwrap();
+    ok(&[
+        "generate",
+        "discrete-catenoid",
+        "--k",
+        "24",
+        "--rows",
+        "12",
+        "--delta",
+        "0.125",
+        "-o",
+        f,
+    ]);
+    let j = info(Path::new(f));
+    assert_eq!(j["vertices"], 24 * 13);
+    assert_eq!(j["faces"], 2 * 24 * 12);
+    assert_eq!(j["boundary_loops"], 2);
+    let g = j["max_interior_area_gradient"].as_f64().unwrap();
+    assert!(g < 1e-13, "Theorem 63: interior area gradient {g}");
+    // The smooth catenoid sampled on a grid is not discrete minimal.
+    let s = dir.path().join("smooth.obj");
+    ok(&["generate", "catenoid", "-o", s.to_str().unwrap()]);
+    let g = info(&s)["max_interior_area_gradient"].as_f64().unwrap();
+    assert!(g > 1e-6, "sampled smooth catenoid: {g}");
+}

@@ -41,6 +41,9 @@ pub struct Info {
     /// Longest edge (mesh size h).
     pub mesh_size: Option<f64>,
     pub degenerate_faces: Option<usize>,
+    /// Largest norm of the area gradient (the integrated mean curvature vector, Polthier Def. 46)
+    /// over interior vertices: zero for a discrete minimal surface.
+    pub max_interior_area_gradient: Option<f64>,
     pub bounding_box: Option<[[f64; 3]; 2]>,
     /// Why the mesh is not a simplicial surface, or what had to be repaired to analyse it.
     pub problem: Option<String>,
@@ -83,6 +86,7 @@ pub fn analyse(file: &str, buf: MeshBuffers) -> Info {
         min_angle_degrees: None,
         mesh_size: None,
         degenerate_faces: None,
+        max_interior_area_gradient: None,
         bounding_box: bounding_box(&buf.positions),
         problem: None,
     };
@@ -168,6 +172,12 @@ fn fill(info: &mut Info, mesh: &SurfaceMesh, pos: &Positions) {
     info.mesh_size = Some(geometry::mesh_size(mesh, pos));
     info.degenerate_faces =
         Some(geometry::degenerate_faces(mesh, pos, geometry::DEGENERATE_TOLERANCE).len());
+    let grad = geometry::area_gradient(mesh, pos);
+    info.max_interior_area_gradient = mesh
+        .vertices()
+        .filter(|&v| !mesh.is_boundary_vertex(v) && !mesh.is_unreferenced(v))
+        .map(|v| grad[v].length())
+        .max_by(f64::total_cmp);
 }
 
 /// Number of distinct unoriented edges of a triangle list.
@@ -286,6 +296,11 @@ fn write_text(out: &mut impl Write, i: &Info) -> std::io::Result<()> {
         out,
         "degenerate faces      {}",
         opt(i.degenerate_faces.map(|d| d.to_string()))
+    )?;
+    writeln!(
+        out,
+        "max |∇area| interior  {}",
+        opt(i.max_interior_area_gradient.map(|g| format!("{g:.3e}")))
     )?;
     if let Some(p) = &i.problem {
         writeln!(out, "problem               {p}")?;
