@@ -10,6 +10,9 @@ pub enum Error {
     /// Reading or writing a mesh file failed.
     #[error(transparent)]
     Io(#[from] crate::io::IoError),
+    /// A harmonic-map or conjugation computation failed.
+    #[error(transparent)]
+    Harmonic(#[from] crate::harmonic::HarmonicError),
     /// A shape generator was given parameters outside its domain.
     #[error(transparent)]
     Shape(#[from] crate::shapes::ShapeError),

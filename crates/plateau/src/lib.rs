@@ -22,6 +22,7 @@
 pub mod error;
 pub mod fem;
 pub mod geometry;
+pub mod harmonic;
 pub mod io;
 pub mod linalg;
 pub mod mesh;
