@@ -53,8 +53,10 @@ impl SurfaceMesh {
         let nv = n_vertices;
         let nh = 3 * triangles.len();
 
-        // Faces: range and repeated-vertex checks.
-        let mut faces = Vec::with_capacity(triangles.len());
+        // Faces: range and repeated-vertex checks, counting the corners at each vertex on the way
+        // (those of `v` in `offset[v + 2]`, so that the fill below can use `offset[v + 1]` as its
+        // cursor and leave the row bounds behind).
+        let mut offset = vec![0u32; nv + 2];
         for (f, t) in triangles.iter().enumerate() {
             for &v in t {
                 if v as usize >= nv {
@@ -77,166 +79,130 @@ impl SurfaceMesh {
                     vertex: VertexId(t[1]),
                 });
             }
-            faces.push([VertexId(t[0]), VertexId(t[1]), VertexId(t[2])]);
-        }
-
-        // Outgoing halfedges of each vertex in compressed rows, with their heads alongside so the
-        // twin search below scans contiguous memory.
-        let mut offset = vec![0u32; nv + 1];
-        for t in triangles {
             for &v in t {
-                offset[v as usize + 1] += 1;
+                offset[v as usize + 2] += 1;
             }
         }
-        for v in 0..nv {
-            offset[v + 1] += offset[v];
+        for i in 3..nv + 2 {
+            offset[i] += offset[i - 1];
         }
-        let mut fill = offset.clone();
-        let mut out_he = vec![0u32; nh];
-        let mut out_head = vec![0u32; nh];
+
+        // Outgoing halfedges of each vertex in compressed rows, in halfedge order: row `v` is
+        // `outgoing[offset[v]..offset[v + 1]]`.
+        let mut outgoing = vec![0u32; nh];
         for (f, t) in triangles.iter().enumerate() {
-            for k in 0..3 {
-                let a = t[k] as usize;
-                let slot = fill[a] as usize;
-                out_he[slot] = (3 * f + k) as u32;
-                out_head[slot] = t[(k + 1) % 3];
-                fill[a] += 1;
+            for (k, &v) in t.iter().enumerate() {
+                let cursor = &mut offset[v as usize + 1];
+                outgoing[*cursor as usize] = (3 * f + k) as u32;
+                *cursor += 1;
             }
         }
-        drop(fill);
+        offset.truncate(nv + 1);
 
-        let opposite = |h: u32| -> u32 {
-            let (f, k) = ((h / 3) as usize, (h % 3) as usize);
-            triangles[f][(k + 2) % 3]
-        };
-
-        // Twins, with the edge checks.
-        let mut twin = vec![NONE; nh];
-        for (f, t) in triangles.iter().enumerate() {
-            for k in 0..3 {
-                let h = (3 * f + k) as u32;
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let (ra, rb) = (
-                    offset[a as usize] as usize..offset[a as usize + 1] as usize,
-                    offset[b as usize] as usize..offset[b as usize + 1] as usize,
-                );
-                let mut same = NONE;
-                let mut n_same = 0usize;
-                for s in ra.clone() {
-                    if out_head[s] == b && out_he[s] != h {
-                        n_same += 1;
-                        same = out_he[s];
-                    }
-                }
-                let mut opp = NONE;
-                let mut n_opp = 0usize;
-                for s in rb.clone() {
-                    if out_head[s] == a {
-                        n_opp += 1;
-                        opp = out_he[s];
-                    }
-                }
-                if n_same + n_opp + 1 > 2 {
-                    let mut fs: Vec<FaceId> = ra
-                        .filter(|&s| out_head[s] == b)
-                        .chain(rb.filter(|&s| out_head[s] == a))
-                        .map(|s| FaceId(out_he[s] / 3))
-                        .collect();
-                    fs.sort_unstable();
-                    return Err(MeshError::NonManifoldEdge {
-                        vertices: [VertexId(a.min(b)), VertexId(a.max(b))],
-                        faces: fs,
-                    });
-                }
-                let other = if n_same == 1 { same } else { opp };
-                if other != NONE && opposite(other) == opposite(h) {
-                    let (f0, f1) = ((other / 3).min(h / 3), (other / 3).max(h / 3));
-                    return Err(MeshError::DuplicateFace {
-                        face: FaceId(f1),
-                        first: FaceId(f0),
-                    });
-                }
-                if n_same == 1 {
-                    let (f0, f1) = ((same / 3).min(h / 3), (same / 3).max(h / 3));
-                    return Err(MeshError::InconsistentOrientation {
-                        vertices: [VertexId(a), VertexId(b)],
-                        faces: [FaceId(f0), FaceId(f1)],
-                    });
-                }
-                twin[h as usize] = opp;
-            }
-        }
-
-        // Edge ids in order of their first halfedge.
-        let mut halfedge_edge = vec![EdgeId(NONE); nh];
-        let mut edge_halfedge = Vec::with_capacity(nh / 2 + nv);
-        let mut n_boundary_halfedges = 0;
-        for h in 0..nh {
-            let t = twin[h];
-            if t == NONE || (h as u32) < t {
-                let e = EdgeId(edge_halfedge.len() as u32);
-                edge_halfedge.push(HalfedgeId(h as u32));
-                halfedge_edge[h] = e;
-                if t == NONE {
-                    n_boundary_halfedges += 1;
-                } else {
-                    halfedge_edge[t as usize] = e;
-                }
-            }
-        }
-
-        // One outgoing halfedge per vertex (the boundary one on the boundary), then the check
-        // that rotating around it visits every corner: the star is one disk or half-disk.
-        let mut vertex_halfedge = vec![NONE; nv];
+        // One pass over the rows finds the twins and checks the edges and the vertex stars, each
+        // from the corners at one vertex. The twin of the corner `v -> w` runs `w -> v`; if it
+        // exists, it is the halfedge before the corner at `v` whose opposite vertex is `w`, and
+        // that corner is the one before `v -> w` counter-clockwise around `v`. The scan flags the
+        // two ways the edges can fail: a corner that comes after two others (two corners with the
+        // same head, an edge traversed twice in one direction) and twins whose faces share their
+        // third vertex (a duplicate face). A repeated head with no corner before it leaves two
+        // open corners instead, which flags the vertex. Whenever anything is flagged, the edges
+        // are checked again halfedge by halfedge so that the first error in the documented order
+        // is the one reported. The star check follows the corners counter-clockwise from the
+        // outgoing boundary halfedge (or the first corner) and must visit them all.
+        let mut twin = vec![0u32; nh]; // each halfedge is in one row, so each entry is written
+        let mut vertex_halfedge = Vec::with_capacity(nv);
         let mut n_unreferenced = 0;
+        let mut edge_fault = false;
+        let mut bad_vertex = None;
+        let mut row: Vec<Corner> = Vec::new();
+        let mut succ: Vec<u32> = Vec::new();
         for v in 0..nv {
-            let row = offset[v] as usize..offset[v + 1] as usize;
-            if row.is_empty() {
+            let hs = &outgoing[offset[v] as usize..offset[v + 1] as usize];
+            if hs.is_empty() {
                 n_unreferenced += 1;
+                vertex_halfedge.push(NONE);
                 continue;
             }
-            let n_corners = row.len();
+            row.clear();
+            row.extend(hs.iter().map(|&h| corner(triangles, h)));
+            succ.clear();
+            succ.resize(row.len(), NONE);
             let mut n_open = 0;
-            let mut start = out_he[row.start];
-            for s in row {
-                if twin[out_he[s] as usize] == NONE {
-                    n_open += 1;
-                    start = out_he[s];
+            let mut start = 0;
+            for (i, &[he, head, opp]) in row.iter().enumerate() {
+                match row.iter().position(|c| c[2] == head) {
+                    None => {
+                        twin[he as usize] = NONE;
+                        n_open += 1;
+                        start = i;
+                    }
+                    Some(m) => {
+                        let [he_m, head_m, _] = row[m];
+                        twin[he as usize] = prev_raw(he_m);
+                        edge_fault |= head_m == opp || succ[m] != NONE;
+                        succ[m] = i as u32;
+                    }
                 }
+            }
+            if edge_fault {
+                break;
             }
             let mut visited = 1;
-            let mut h = start;
+            let mut i = start;
             loop {
-                let p = prev_raw(h);
-                let t = twin[p as usize];
-                if t == NONE || t == start {
+                let j = succ[i];
+                if j == NONE || j as usize == start {
                     break;
                 }
-                h = t;
+                i = j as usize;
                 visited += 1;
-                if visited > n_corners {
+                if visited > row.len() {
                     break;
                 }
             }
-            if n_open > 1 || visited != n_corners {
-                let fans = count_fans(
-                    v,
-                    &out_he[offset[v] as usize..offset[v + 1] as usize],
-                    &twin,
-                );
-                return Err(MeshError::NonManifoldVertex {
-                    vertex: VertexId::new(v),
-                    fans,
-                });
+            if (n_open > 1 || visited != row.len()) && bad_vertex.is_none() {
+                bad_vertex = Some(v);
             }
-            vertex_halfedge[v] = start;
+            vertex_halfedge.push(hs[start]);
+        }
+        if edge_fault || bad_vertex.is_some() {
+            let e = first_edge_error(triangles, &offset, &outgoing);
+            debug_assert!(e.is_some() || !edge_fault, "the row scan saw an edge error");
+            if let Some(e) = e {
+                return Err(e);
+            }
+        }
+        if let Some(v) = bad_vertex {
+            return Err(MeshError::NonManifoldVertex {
+                vertex: VertexId::new(v),
+                fans: count_fans(
+                    v,
+                    &outgoing[offset[v] as usize..offset[v + 1] as usize],
+                    &twin,
+                ),
+            });
+        }
+
+        // Edge ids in order of their first halfedge, written over the rows, which are done with.
+        let mut edge_of = outgoing;
+        let mut edge_halfedge = Vec::with_capacity(nh / 2 + nv);
+        let mut n_boundary_halfedges = 0;
+        for (h, &t) in twin.iter().enumerate() {
+            if t == NONE || (h as u32) < t {
+                edge_of[h] = edge_halfedge.len() as u32;
+                edge_halfedge.push(HalfedgeId(h as u32));
+                n_boundary_halfedges += usize::from(t == NONE);
+            } else {
+                edge_of[h] = edge_of[t as usize];
+            }
         }
 
         Ok(SurfaceMesh {
             n_vertices: nv as u32,
-            faces,
+            faces: triangles.iter().map(|t| t.map(VertexId)).collect(),
             twin,
-            halfedge_edge,
+            halfedge_edge: edge_of.into_iter().map(EdgeId).collect(),
             edge_halfedge,
             vertex_halfedge,
             n_boundary_halfedges,
@@ -669,6 +635,70 @@ fn prev_raw(h: u32) -> u32 {
     }
 }
 
+/// A corner of a face: `[halfedge, head, opposite]`, the halfedge leaving the corner's vertex, the
+/// vertex it points to and the face's third vertex.
+type Corner = [u32; 3];
+
+#[inline]
+fn corner(triangles: &[[u32; 3]], h: u32) -> Corner {
+    let t = &triangles[(h / 3) as usize];
+    match h % 3 {
+        0 => [h, t[1], t[2]],
+        1 => [h, t[2], t[0]],
+        _ => [h, t[0], t[1]],
+    }
+}
+
+/// The first edge error in halfedge order, with the precedence of the checks documented on
+/// [`SurfaceMesh::from_triangles`]: a non-manifold edge, then a duplicate face, then an edge
+/// traversed twice in the same direction. `None` if the edges are fine.
+fn first_edge_error(triangles: &[[u32; 3]], offset: &[u32], outgoing: &[u32]) -> Option<MeshError> {
+    let head = |h: u32| corner(triangles, h)[1];
+    let opposite = |h: u32| corner(triangles, h)[2];
+    let row = |v: u32| &outgoing[offset[v as usize] as usize..offset[v as usize + 1] as usize];
+    for (f, t) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let h = (3 * f + k) as u32;
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let same: Vec<u32> = row(a)
+                .iter()
+                .copied()
+                .filter(|&g| head(g) == b && g != h)
+                .collect();
+            let opp: Vec<u32> = row(b).iter().copied().filter(|&g| head(g) == a).collect();
+            if same.len() + opp.len() + 1 > 2 {
+                let mut faces: Vec<FaceId> = same
+                    .iter()
+                    .chain(&opp)
+                    .chain(std::iter::once(&h))
+                    .map(|&g| FaceId(g / 3))
+                    .collect();
+                faces.sort_unstable();
+                return Some(MeshError::NonManifoldEdge {
+                    vertices: [VertexId(a.min(b)), VertexId(a.max(b))],
+                    faces,
+                });
+            }
+            let other = same.first().or(opp.first()).copied();
+            if let Some(g) = other.filter(|&g| opposite(g) == opposite(h)) {
+                let (f0, f1) = ((g / 3).min(h / 3), (g / 3).max(h / 3));
+                return Some(MeshError::DuplicateFace {
+                    face: FaceId(f1),
+                    first: FaceId(f0),
+                });
+            }
+            if let Some(&g) = same.first() {
+                let (f0, f1) = ((g / 3).min(h / 3), (g / 3).max(h / 3));
+                return Some(MeshError::InconsistentOrientation {
+                    vertices: [VertexId(a), VertexId(b)],
+                    faces: [FaceId(f0), FaceId(f1)],
+                });
+            }
+        }
+    }
+    None
+}
+
 /// Number of edge-connected fans of triangles around a vertex, given its outgoing halfedges.
 fn count_fans(_v: usize, outgoing: &[u32], twin: &[u32]) -> usize {
     // Union the corners at v that share an edge through v: corner h (v -> w) shares edge (v, u)
@@ -770,4 +800,341 @@ pub struct Components {
     pub face: Vec<u32>,
     /// Component of each vertex; `None` for unreferenced vertices.
     pub vertex: Vec<Option<u32>>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The straightforward construction: twins by scanning the rows of both endpoints, stars by
+    /// rotating through the twin array. The fast path must agree with it on every input.
+    fn reference(n_vertices: usize, triangles: &[[u32; 3]]) -> Result<SurfaceMesh, MeshError> {
+        if n_vertices >= NONE as usize {
+            return Err(MeshError::TooLarge {
+                what: "vertices",
+                count: n_vertices,
+            });
+        }
+        if triangles.len().saturating_mul(3) >= NONE as usize {
+            return Err(MeshError::TooLarge {
+                what: "faces",
+                count: triangles.len(),
+            });
+        }
+        let nv = n_vertices;
+        let nh = 3 * triangles.len();
+
+        // Faces: range and repeated-vertex checks.
+        let mut faces = Vec::with_capacity(triangles.len());
+        for (f, t) in triangles.iter().enumerate() {
+            for &v in t {
+                if v as usize >= nv {
+                    return Err(MeshError::VertexOutOfRange {
+                        face: FaceId::new(f),
+                        vertex: v as u64,
+                        n_vertices: nv,
+                    });
+                }
+            }
+            if t[0] == t[1] || t[0] == t[2] {
+                return Err(MeshError::RepeatedVertex {
+                    face: FaceId::new(f),
+                    vertex: VertexId(t[0]),
+                });
+            }
+            if t[1] == t[2] {
+                return Err(MeshError::RepeatedVertex {
+                    face: FaceId::new(f),
+                    vertex: VertexId(t[1]),
+                });
+            }
+            faces.push([VertexId(t[0]), VertexId(t[1]), VertexId(t[2])]);
+        }
+
+        // Outgoing halfedges of each vertex in compressed rows, with their heads alongside so the
+        // twin search below scans contiguous memory.
+        let mut offset = vec![0u32; nv + 1];
+        for t in triangles {
+            for &v in t {
+                offset[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..nv {
+            offset[v + 1] += offset[v];
+        }
+        let mut fill = offset.clone();
+        let mut out_he = vec![0u32; nh];
+        let mut out_head = vec![0u32; nh];
+        for (f, t) in triangles.iter().enumerate() {
+            for k in 0..3 {
+                let a = t[k] as usize;
+                let slot = fill[a] as usize;
+                out_he[slot] = (3 * f + k) as u32;
+                out_head[slot] = t[(k + 1) % 3];
+                fill[a] += 1;
+            }
+        }
+        drop(fill);
+
+        let opposite = |h: u32| -> u32 {
+            let (f, k) = ((h / 3) as usize, (h % 3) as usize);
+            triangles[f][(k + 2) % 3]
+        };
+
+        // Twins, with the edge checks.
+        let mut twin = vec![NONE; nh];
+        for (f, t) in triangles.iter().enumerate() {
+            for k in 0..3 {
+                let h = (3 * f + k) as u32;
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let (ra, rb) = (
+                    offset[a as usize] as usize..offset[a as usize + 1] as usize,
+                    offset[b as usize] as usize..offset[b as usize + 1] as usize,
+                );
+                let mut same = NONE;
+                let mut n_same = 0usize;
+                for s in ra.clone() {
+                    if out_head[s] == b && out_he[s] != h {
+                        n_same += 1;
+                        same = out_he[s];
+                    }
+                }
+                let mut opp = NONE;
+                let mut n_opp = 0usize;
+                for s in rb.clone() {
+                    if out_head[s] == a {
+                        n_opp += 1;
+                        opp = out_he[s];
+                    }
+                }
+                if n_same + n_opp + 1 > 2 {
+                    let mut fs: Vec<FaceId> = ra
+                        .filter(|&s| out_head[s] == b)
+                        .chain(rb.filter(|&s| out_head[s] == a))
+                        .map(|s| FaceId(out_he[s] / 3))
+                        .collect();
+                    fs.sort_unstable();
+                    return Err(MeshError::NonManifoldEdge {
+                        vertices: [VertexId(a.min(b)), VertexId(a.max(b))],
+                        faces: fs,
+                    });
+                }
+                let other = if n_same == 1 { same } else { opp };
+                if other != NONE && opposite(other) == opposite(h) {
+                    let (f0, f1) = ((other / 3).min(h / 3), (other / 3).max(h / 3));
+                    return Err(MeshError::DuplicateFace {
+                        face: FaceId(f1),
+                        first: FaceId(f0),
+                    });
+                }
+                if n_same == 1 {
+                    let (f0, f1) = ((same / 3).min(h / 3), (same / 3).max(h / 3));
+                    return Err(MeshError::InconsistentOrientation {
+                        vertices: [VertexId(a), VertexId(b)],
+                        faces: [FaceId(f0), FaceId(f1)],
+                    });
+                }
+                twin[h as usize] = opp;
+            }
+        }
+
+        // Edge ids in order of their first halfedge.
+        let mut halfedge_edge = vec![EdgeId(NONE); nh];
+        let mut edge_halfedge = Vec::with_capacity(nh / 2 + nv);
+        let mut n_boundary_halfedges = 0;
+        for h in 0..nh {
+            let t = twin[h];
+            if t == NONE || (h as u32) < t {
+                let e = EdgeId(edge_halfedge.len() as u32);
+                edge_halfedge.push(HalfedgeId(h as u32));
+                halfedge_edge[h] = e;
+                if t == NONE {
+                    n_boundary_halfedges += 1;
+                } else {
+                    halfedge_edge[t as usize] = e;
+                }
+            }
+        }
+
+        // One outgoing halfedge per vertex (the boundary one on the boundary), then the check
+        // that rotating around it visits every corner: the star is one disk or half-disk.
+        let mut vertex_halfedge = vec![NONE; nv];
+        let mut n_unreferenced = 0;
+        for v in 0..nv {
+            let row = offset[v] as usize..offset[v + 1] as usize;
+            if row.is_empty() {
+                n_unreferenced += 1;
+                continue;
+            }
+            let n_corners = row.len();
+            let mut n_open = 0;
+            let mut start = out_he[row.start];
+            for s in row {
+                if twin[out_he[s] as usize] == NONE {
+                    n_open += 1;
+                    start = out_he[s];
+                }
+            }
+            let mut visited = 1;
+            let mut h = start;
+            loop {
+                let p = prev_raw(h);
+                let t = twin[p as usize];
+                if t == NONE || t == start {
+                    break;
+                }
+                h = t;
+                visited += 1;
+                if visited > n_corners {
+                    break;
+                }
+            }
+            if n_open > 1 || visited != n_corners {
+                let fans = count_fans(
+                    v,
+                    &out_he[offset[v] as usize..offset[v + 1] as usize],
+                    &twin,
+                );
+                return Err(MeshError::NonManifoldVertex {
+                    vertex: VertexId::new(v),
+                    fans,
+                });
+            }
+            vertex_halfedge[v] = start;
+        }
+
+        Ok(SurfaceMesh {
+            n_vertices: nv as u32,
+            faces,
+            twin,
+            halfedge_edge,
+            edge_halfedge,
+            vertex_halfedge,
+            n_boundary_halfedges,
+            n_unreferenced,
+        })
+    }
+
+    #[track_caller]
+    fn assert_same(n_vertices: usize, triangles: &[[u32; 3]]) {
+        let got = SurfaceMesh::from_triangles(n_vertices, triangles);
+        let want = reference(n_vertices, triangles);
+        match (got, want) {
+            (Ok(g), Ok(w)) => {
+                assert_eq!(g.n_vertices, w.n_vertices);
+                assert_eq!(g.faces, w.faces);
+                assert_eq!(g.twin, w.twin, "twins");
+                assert_eq!(g.halfedge_edge, w.halfedge_edge, "halfedge edges");
+                assert_eq!(g.edge_halfedge, w.edge_halfedge, "edge halfedges");
+                assert_eq!(g.vertex_halfedge, w.vertex_halfedge, "vertex halfedges");
+                assert_eq!(g.n_boundary_halfedges, w.n_boundary_halfedges);
+                assert_eq!(g.n_unreferenced, w.n_unreferenced);
+            }
+            (Err(g), Err(w)) => assert_eq!(g, w, "error for {triangles:?}"),
+            (g, w) => panic!("{triangles:?}: got {g:?}, want {w:?}"),
+        }
+    }
+
+    /// The two triangles of every cell of an `n × m` grid, optionally closed into a torus.
+    fn grid(n: u32, m: u32, torus: bool) -> (usize, Vec<[u32; 3]>) {
+        let (cells_i, cells_j) = if torus { (n, m) } else { (n - 1, m - 1) };
+        let id = |i: u32, j: u32| (i % n) * m + j % m;
+        let mut tris = Vec::new();
+        for i in 0..cells_i {
+            for j in 0..cells_j {
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                tris.push([a, b, c]);
+                tris.push([a, c, d]);
+            }
+        }
+        ((n * m) as usize, tris)
+    }
+
+    #[test]
+    fn agrees_with_reference_on_grids_and_tori() {
+        for n in 3..7 {
+            for m in 3..7 {
+                let (nv, tris) = grid(n, m, false);
+                assert_same(nv, &tris);
+                assert_same(nv + 2, &tris);
+                let (nv, tris) = grid(n, m, true);
+                assert_same(nv, &tris);
+            }
+        }
+    }
+
+    #[test]
+    fn agrees_with_reference_on_classic_failures() {
+        // Two cones touching at their tips, an edge in three faces, a doubled face in both
+        // orientations, a flipped face.
+        let bowtie = [
+            [0, 1, 2],
+            [0, 2, 3],
+            [0, 3, 1],
+            [0, 4, 5],
+            [0, 5, 6],
+            [0, 6, 4],
+        ];
+        assert_same(7, &bowtie);
+        assert_same(5, &[[0, 1, 2], [1, 0, 3], [0, 1, 4]]);
+        assert_same(3, &[[0, 1, 2], [0, 1, 2]]);
+        assert_same(3, &[[0, 1, 2], [0, 2, 1]]);
+        assert_same(4, &[[0, 1, 2], [0, 1, 3]]);
+        assert_same(3, &[[0, 1, 3]]);
+        assert_same(3, &[[0, 1, 1]]);
+        assert_same(0, &[]);
+    }
+
+    proptest! {
+        #[test]
+        fn agrees_with_reference_on_triangle_soups(
+            n_vertices in 1usize..8,
+            tris in prop::collection::vec(prop::array::uniform3(0u32..8), 0..14),
+        ) {
+            assert_same(n_vertices, &tris);
+        }
+
+        #[test]
+        fn agrees_with_reference_on_simplex_soups(
+            tris in (3u32..8).prop_flat_map(|n| {
+                let corners = prop::sample::subsequence((0..n).collect::<Vec<_>>(), 3);
+                prop::collection::vec((corners, any::<bool>()), 0..14)
+            }),
+        ) {
+            let tris: Vec<[u32; 3]> = tris
+                .into_iter()
+                .map(|(c, flip)| if flip { [c[0], c[2], c[1]] } else { [c[0], c[1], c[2]] })
+                .collect();
+            assert_same(8, &tris);
+        }
+
+        #[test]
+        fn agrees_with_reference_on_damaged_grids(
+            n in 3u32..7,
+            m in 3u32..7,
+            torus in any::<bool>(),
+            edits in prop::collection::vec((0usize..64, 0u8..4), 0..6),
+        ) {
+            let (nv, mut tris) = grid(n, m, torus);
+            for (at, kind) in edits {
+                if tris.is_empty() {
+                    break;
+                }
+                let f = at % tris.len();
+                match kind {
+                    0 => {
+                        tris.remove(f);
+                    }
+                    1 => tris[f].swap(1, 2),
+                    2 => {
+                        let t = tris[f];
+                        tris.push(t);
+                    }
+                    _ => tris.swap(0, f),
+                }
+            }
+            assert_same(nv, &tris);
+        }
+    }
 }
