@@ -1,10 +1,10 @@
 //! Reading a binary PLY and building the validated [`SurfaceMesh`], phase by phase.
 //!
 //! The input is a closed torus grid of `n × n` vertices and `2n²` triangles with seeded jitter,
-//! written once per run as binary little-endian PLY (`double x y z`, `list uchar int
-//! vertex_indices`). The largest size goes to `$PLATEAU_BENCH_PLY` if set (the other sizes beside
-//! it as `<stem>-<n>x<n>.ply`), otherwise into a temporary directory. Three phases are timed
-//! separately for each size:
+//! written once per run by `plateau::io::write_triangles` as binary little-endian PLY (`double x y
+//! z`, `list uchar int vertex_indices`). The largest size goes to `$PLATEAU_BENCH_PLY` if set
+//! (the other sizes beside it as `<stem>-<n>x<n>.ply`), otherwise into a temporary directory.
+//! Three phases are timed separately for each size:
 //!
 //! - `read`: `plateau::io::read`, the file read and the parse into buffers;
 //! - `from_triangles`: `SurfaceMesh::from_triangles` on triangles already in memory;
@@ -14,19 +14,19 @@
 //! libigl's Python bindings on the same file.
 
 use std::hint::black_box;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use plateau::io::{self, Format};
+use plateau::geometry::DVec3;
+use plateau::io::{self, Format, WriteOptions};
 use plateau::mesh::SurfaceMesh;
 
 /// Grid sizes of the sweep: about 100k and 1M vertices.
 const SIZES: [usize; 2] = [316, 1000];
 
 /// A torus grid with `n × n` vertices, closed, coherently oriented, jittered by a seeded xorshift.
-fn torus(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+fn torus(n: usize) -> (Vec<DVec3>, Vec<[u32; 3]>) {
     let mut state = 0x9e37_79b9_7f4a_7c15_u64 ^ n as u64;
     let mut jitter = move || {
         state ^= state << 13;
@@ -42,11 +42,11 @@ fn torus(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         for j in 0..n {
             let v = tau * j as f64 / n as f64;
             let rho = big + small * v.cos();
-            positions.push([
+            positions.push(DVec3::new(
                 rho * u.cos() + jitter(),
                 rho * u.sin() + jitter(),
                 small * v.sin() + jitter(),
-            ]);
+            ));
         }
     }
     let id = |i: usize, j: usize| ((i % n) * n + j % n) as u32;
@@ -59,31 +59,6 @@ fn torus(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         }
     }
     (positions, triangles)
-}
-
-/// Binary little-endian PLY with double coordinates and `uchar`/`int` face lists.
-fn write_ply(path: &Path, positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> std::io::Result<()> {
-    let mut out = Vec::with_capacity(64 + 24 * positions.len() + 13 * triangles.len());
-    write!(
-        out,
-        "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty double x\n\
-         property double y\nproperty double z\nelement face {}\n\
-         property list uchar int vertex_indices\nend_header\n",
-        positions.len(),
-        triangles.len()
-    )?;
-    for p in positions {
-        for c in p {
-            out.extend_from_slice(&c.to_le_bytes());
-        }
-    }
-    for t in triangles {
-        out.push(3);
-        for &v in t {
-            out.extend_from_slice(&(v as i32).to_le_bytes());
-        }
-    }
-    std::fs::write(path, out)
 }
 
 /// Where the file of grid size `n` goes.
@@ -113,7 +88,9 @@ fn bench_load_ply(c: &mut Criterion) {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).expect("create the directory for the PLY file");
         }
-        write_ply(&path, &positions, &triangles).expect("write the PLY file");
+        let binary = WriteOptions::default();
+        io::write_triangles(&path, Some(Format::Ply), &positions, &triangles, binary)
+            .expect("write the PLY file");
         eprintln!(
             "{}: {} vertices, {} triangles",
             path.display(),
