@@ -103,10 +103,10 @@ impl SurfaceMesh {
         // from the corners at one vertex. The twin of the corner `v -> w` runs `w -> v`; if it
         // exists, it is the halfedge before the corner at `v` whose opposite vertex is `w`, and
         // that corner is the one before `v -> w` counter-clockwise around `v`. The scan flags the
-        // two ways the edges can fail: a corner that comes after two others (two corners with the
-        // same head, an edge traversed twice in one direction) and twins whose faces share their
-        // third vertex (a duplicate face). A repeated head with no corner before it leaves two
-        // open corners instead, which flags the vertex. Whenever anything is flagged, the edges
+        // two ways the edges can fail: a corner followed by two others (two corners with the same
+        // head, an edge traversed twice in one direction) and twins whose faces share their third
+        // vertex (a duplicate face). A repeated head with no corner before it leaves two open
+        // corners instead, which flags the vertex. Whenever anything is flagged, the edges
         // are checked again halfedge by halfedge so that the first error in the documented order
         // is the one reported. The star check follows the corners counter-clockwise from the
         // outgoing boundary halfedge (or the first corner) and must visit them all.
