@@ -13,4 +13,7 @@ pub enum Error {
     /// A shape generator was given parameters outside its domain.
     #[error(transparent)]
     Shape(#[from] crate::shapes::ShapeError),
+    /// A finite-element operator could not be built.
+    #[error(transparent)]
+    Fem(#[from] crate::fem::FemError),
 }
