@@ -13,6 +13,12 @@ use crate::geometry::{intrinsic, DVec3, EdgeLengths, Positions, DEGENERATE_TOLER
 use crate::mesh::{FaceId, Id, SurfaceMesh};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 
+/// `2·area > tol·ℓ_max²` with finite values; false for NaN, as in [`crate::geometry::degenerate_faces`].
+#[inline(always)]
+fn nondegenerate(two_area: f64, lmax: f64) -> bool {
+    two_area > DEGENERATE_TOLERANCE * lmax && lmax.is_finite()
+}
+
 /// Geometry of one triangle needed by the cotangent kernels.
 ///
 /// `e[k]` is the vector of halfedge `k` (corner `k` to corner `k+1`), `two_area` is twice the area.
@@ -32,8 +38,7 @@ impl TriangleGeom {
             .length_squared()
             .max(e[1].length_squared())
             .max(e[2].length_squared());
-        // `!(a > b)` is also true for NaN.
-        if !(two_area > DEGENERATE_TOLERANCE * lmax) || !lmax.is_finite() {
+        if !nondegenerate(two_area, lmax) {
             return Err(FemError::DegenerateFace {
                 face: FaceId::new(f),
                 area: 0.5 * two_area,
@@ -65,7 +70,7 @@ impl IntrinsicTriangle {
         let l2 = [l[0] * l[0], l[1] * l[1], l[2] * l[2]];
         let lmax = l2[0].max(l2[1]).max(l2[2]);
         let positive = l[0] > 0.0 && l[1] > 0.0 && l[2] > 0.0;
-        if !positive || !(two_area > DEGENERATE_TOLERANCE * lmax) || !lmax.is_finite() {
+        if !positive || !nondegenerate(two_area, lmax) {
             return Err(FemError::DegenerateFace {
                 face: FaceId::new(f),
                 area: 0.5 * two_area,
@@ -287,10 +292,9 @@ impl P1Pattern {
             .enumerate()
         {
             let g = TriangleGeom::new(t.map(|v| pos[v.idx()]), f)?;
-            for k in 0..3 {
+            for (k, &[a, b]) in slots.iter().enumerate() {
                 // Halfedge k is opposite corner k+2 (eq. (2.7)).
                 let w = 0.5 * g.corner_cot((k + 2) % 3);
-                let [a, b] = slots[k];
                 values[a as usize] -= w;
                 values[b as usize] -= w;
             }
@@ -325,9 +329,8 @@ impl P1Pattern {
         for (f, slots) in self.halfedge_slots.chunks_exact(3).enumerate() {
             let fid = FaceId::new(f);
             let g = IntrinsicTriangle::new(intrinsic::face_edge_lengths(mesh, lengths, fid), f)?;
-            for k in 0..3 {
+            for (k, &[a, b]) in slots.iter().enumerate() {
                 let w = 0.5 * g.corner_cot((k + 2) % 3);
-                let [a, b] = slots[k];
                 values[a as usize] -= w;
                 values[b as usize] -= w;
             }
@@ -540,10 +543,9 @@ impl CrPattern {
             .enumerate()
         {
             let g = TriangleGeom::new(t.map(|v| pos[v.idx()]), f)?;
-            for k in 0..3 {
+            for (k, &[a, b]) in slots.iter().enumerate() {
                 // Edges k and k+1 meet at corner k+1.
                 let w = 2.0 * g.corner_cot((k + 1) % 3);
-                let [a, b] = slots[k];
                 values[a as usize] -= w;
                 values[b as usize] -= w;
             }
@@ -585,9 +587,8 @@ impl CrPattern {
         for (f, slots) in self.pair_slots.chunks_exact(3).enumerate() {
             let fid = FaceId::new(f);
             let g = IntrinsicTriangle::new(intrinsic::face_edge_lengths(mesh, lengths, fid), f)?;
-            for k in 0..3 {
+            for (k, &[a, b]) in slots.iter().enumerate() {
                 let w = 2.0 * g.corner_cot((k + 1) % 3);
-                let [a, b] = slots[k];
                 values[a as usize] -= w;
                 values[b as usize] -= w;
             }
@@ -638,4 +639,51 @@ pub(crate) fn csc_from_entries(
         SymbolicSparseColMat::new_checked(n_rows, n_cols, col_ptr, None, row_idx),
         values,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_util;
+
+    #[test]
+    fn patterns_have_the_expected_structure() {
+        for (m, _) in [
+            test_util::torus(7, 5, 0.0, 1),
+            test_util::grid(4, 3, 0.0, 0.0, 1),
+        ] {
+            let p = P1Pattern::new(&m);
+            assert_eq!(p.nnz(), m.n_vertices() + 2 * m.n_edges());
+            let s = p.symbolic();
+            for (v, &d) in p.diagonal_slots().iter().enumerate() {
+                assert_eq!(s.row_idx()[d as usize], v);
+            }
+            for (h, &[a, b]) in p.halfedge_slots().iter().enumerate() {
+                let h = crate::mesh::HalfedgeId(h as u32);
+                let (i, j) = (m.tail(h).idx(), m.head(h).idx());
+                assert_eq!(s.row_idx()[a as usize], i);
+                assert!(s.col_ptr()[j] <= a as usize && (a as usize) < s.col_ptr()[j + 1]);
+                assert_eq!(s.row_idx()[b as usize], j);
+            }
+            let c = CrPattern::new(&m);
+            assert_eq!(c.nnz(), m.n_edges() + 6 * m.n_faces());
+            for e in m.edges() {
+                let len = c.symbolic().col_ptr()[e.idx() + 1] - c.symbolic().col_ptr()[e.idx()];
+                assert_eq!(len, if m.is_boundary_edge(e) { 3 } else { 5 });
+            }
+        }
+    }
+
+    #[test]
+    fn entries_sum_duplicates_and_sort_rows() {
+        let a = csc_from_entries(
+            2,
+            2,
+            vec![(1, 0, 1.0), (0, 0, 2.0), (1, 0, 3.0), (0, 1, 5.0)],
+        );
+        assert_eq!(a.row_idx(), &[0, 1, 0]);
+        assert_eq!(a.val(), &[2.0, 4.0, 5.0]);
+        let d = diagonal_matrix(vec![1.0, 2.0]);
+        assert_eq!(d.val(), &[1.0, 2.0]);
+    }
 }

@@ -313,3 +313,28 @@ pub fn mollify_edge_lengths(
     }
     Ok(lengths.map(|&l| l + eps))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn voronoi_corner_areas_are_continuous_at_right_angles_and_sum_to_the_area() {
+        // Right angle at corner 1 of the triangle (0,0), (1,0), (1,1): halfedge lengths² 1, 1, 2.
+        let right = voronoi_corner_areas([1.0, 1.0, 2.0], 1.0);
+        assert_eq!(right, [0.125, 0.25, 0.125]);
+        // Slightly acute and slightly obtuse neighbours agree to first order.
+        let acute = voronoi_corner_areas([1.0, 1.0, 2.0 - 1e-9], 1.0);
+        let obtuse = voronoi_corner_areas([1.0, 1.0, 2.0 + 1e-9], 1.0);
+        for k in 0..3 {
+            assert!((acute[k] - obtuse[k]).abs() < 1e-8);
+        }
+        // Equilateral: a third each.
+        let s = 3f64.sqrt() / 2.0;
+        let eq = voronoi_corner_areas([1.0; 3], s);
+        assert!(eq.iter().all(|a| (a - s / 6.0).abs() < 1e-16));
+        // Obtuse at corner 2 (opposite halfedge 0, the long side).
+        let ob = voronoi_corner_areas([4.0, 1.0, 1.0], 0.5);
+        assert_eq!(ob, [0.0625, 0.0625, 0.125]);
+    }
+}
