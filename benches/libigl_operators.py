@@ -6,7 +6,9 @@ Conventions mapped here:
     plateau = -igl.
   * igl's Crouzeix-Raviart matrices are indexed by the rows of its edge list E (sorted vertex
     pairs); plateau's by EdgeId (NAME_edges.txt). Both are mapped through the vertex pair.
-The sign of igl.crouzeix_raviart_cotmatrix is detected and reported, not assumed.
+The sign of igl.crouzeix_raviart_cotmatrix is detected and reported, not assumed (libigl 2.6.3:
+the same sign as plateau, positive semidefinite). Newer bindings take E and EMAP as arguments;
+they are computed here exactly as libigl does (oriented facets, sorted, unique).
 """
 import sys
 from pathlib import Path
@@ -52,14 +54,36 @@ def cr_edge_permutation(E_igl, edges_path):
     return sp.csc_matrix((np.ones(n), (perm, np.arange(n))), shape=(n, n))
 
 
-def first(x):
-    return x[0] if isinstance(x, tuple) else x
+def edge_map(F):
+    """libigl's E and EMAP: oriented facets (edge opposite corner c of face f at f + m*c), sorted
+    and made unique."""
+    allE = np.vstack([F[:, [1, 2]], F[:, [2, 0]], F[:, [0, 1]]])
+    E, EMAP = np.unique(np.sort(allE, axis=1), axis=0, return_inverse=True)
+    return E.astype(np.int64), EMAP.reshape(-1).astype(np.int64)
+
+
+def cr(fn, V, F):
+    """Calls an igl Crouzeix-Raviart function with or without precomputed E, EMAP."""
+    try:
+        L, E, _ = fn(V, F)
+        return L, E
+    except TypeError:
+        E, EMAP = edge_map(F)
+        return fn(V, F, E, EMAP), E
+
+
+def version():
+    try:
+        from importlib.metadata import version as v
+        return v("libigl")
+    except Exception:
+        return "?"
 
 
 def main(d):
     d = Path(d)
     failures = 0
-    print(f"libigl {getattr(igl, '__version__', '?')}, tolerance {TOL:g} (max |diff| / max |entry|)")
+    print(f"libigl {version()}, tolerance {TOL:g} (max |diff| / max |entry|)")
     for name in MESHES:
         V, F = read_obj(d / f"{name}.obj")
         ours = {op: scipy.io.mmread(str(d / f"{name}_{op}.mtx")).tocsc()
@@ -70,13 +94,13 @@ def main(d):
                      rel_diff(ours["mass_bary"], mass(V, F, igl.MASSMATRIX_TYPE_BARYCENTRIC))))
         rows.append(("massmatrix VORONOI",
                      rel_diff(ours["mass_voronoi"], mass(V, F, igl.MASSMATRIX_TYPE_VORONOI))))
-        Lcr, E, _ = igl.crouzeix_raviart_cotmatrix(V, F)
+        Lcr, E = cr(igl.crouzeix_raviart_cotmatrix, V, F)
         P = cr_edge_permutation(E, d / f"{name}_edges.txt")
         Lcr = P @ sp.csc_matrix(Lcr) @ P.T
         same, flipped = rel_diff(ours["cr"], Lcr), rel_diff(ours["cr"], -Lcr)
         sign = "plateau = igl" if same <= flipped else "plateau = -igl"
         rows.append((f"crouzeix_raviart_cotmatrix ({sign})", min(same, flipped)))
-        Mcr, E2, _ = igl.crouzeix_raviart_massmatrix(V, F)
+        Mcr, E2 = cr(igl.crouzeix_raviart_massmatrix, V, F)
         P2 = cr_edge_permutation(E2, d / f"{name}_edges.txt")
         rows.append(("crouzeix_raviart_massmatrix", rel_diff(ours["cr_mass"], P2 @ sp.csc_matrix(Mcr) @ P2.T)))
         print(f"{name}: |V| = {len(V)}, |F| = {len(F)}")
