@@ -13,4 +13,7 @@ pub enum Error {
     /// A shape generator was given parameters outside its domain.
     #[error(transparent)]
     Shape(#[from] crate::shapes::ShapeError),
+    /// A linear solve failed.
+    #[error(transparent)]
+    Solve(#[from] crate::linalg::SolveError),
 }

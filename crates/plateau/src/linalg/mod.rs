@@ -1,2 +1,89 @@
-//! Sparse linear algebra: assembly helpers, the sparse Cholesky factorisation with a reusable
-//! symbolic analysis, and the single solve path for Dirichlet-type problems.
+//! Sparse linear algebra: the sparse Cholesky factorisation with a reusable symbolic analysis
+//! ([`cholesky`]), the single solve path for Dirichlet-type and pure Neumann problems
+//! ([`dirichlet`], Polthier §2.2–2.4 and Definition 21; Wardetzky §2.1 for the mean-zero case),
+//! iterative solvers ([`cg`]: preconditioned conjugate gradients for SPD systems and the
+//! nonlinear conjugate gradients of Polthier §2.5), a geometric nested-dissection ordering
+//! ([`nested_dissection`]) and Matrix Market files ([`matrix_market`]).
+//!
+//! Matrices are faer's `SparseColMat<usize, f64>`. Symmetric matrices may be stored in full or as
+//! their lower triangle: every routine here reads only entries with row ≥ column.
+
+pub mod cg;
+pub mod cholesky;
+pub mod dirichlet;
+mod error;
+pub mod matrix_market;
+pub mod nested_dissection;
+
+pub use cg::{
+    conjugate_gradient, nonlinear_conjugate_gradient, CgOptions, CgReport, NcgMethod, NcgOptions,
+    NcgReport, Preconditioner,
+};
+pub use cholesky::{Cholesky, CholeskyOptions, SymbolicCholesky, SymmetricOrdering};
+pub use dirichlet::{Condition, DirichletOptions, DirichletSolver, NeumannSolver};
+pub use error::SolveError;
+pub use faer::sparse::linalg::SupernodalThreshold;
+pub use faer::Par;
+
+use faer::sparse::SparseColMatRef;
+use faer::{MatMut, MatRef};
+
+/// $Y \mathrel{+}= \alpha A X$ for a symmetric `a` (n×n) of which only the lower triangle is read;
+/// `x` and `y` are n×k.
+pub(crate) fn sym_lower_mul_add(
+    a: SparseColMatRef<'_, usize, f64>,
+    x: MatRef<'_, f64>,
+    mut y: MatMut<'_, f64>,
+    alpha: f64,
+) {
+    debug_assert_eq!(a.nrows(), x.nrows());
+    debug_assert_eq!(x.nrows(), y.nrows());
+    debug_assert_eq!(x.ncols(), y.ncols());
+    for c in 0..x.ncols() {
+        for j in 0..a.ncols() {
+            let xj = x[(j, c)];
+            let mut acc = 0.0;
+            for (&i, &v) in a
+                .symbolic()
+                .row_idx_of_col_raw(j)
+                .iter()
+                .zip(a.val_of_col(j))
+            {
+                if i > j {
+                    y[(i, c)] += alpha * v * xj;
+                    acc += v * x[(i, c)];
+                } else if i == j {
+                    acc += v * xj;
+                }
+            }
+            y[(j, c)] += alpha * acc;
+        }
+    }
+}
+
+/// $y \mathrel{+}= \alpha A x$ on slices, lower triangle only (see [`sym_lower_mul_add`]).
+pub(crate) fn sym_lower_mul_add_slice(
+    a: SparseColMatRef<'_, usize, f64>,
+    x: &[f64],
+    y: &mut [f64],
+    alpha: f64,
+) {
+    for j in 0..a.ncols() {
+        let xj = x[j];
+        let mut acc = 0.0;
+        for (&i, &v) in a
+            .symbolic()
+            .row_idx_of_col_raw(j)
+            .iter()
+            .zip(a.val_of_col(j))
+        {
+            if i > j {
+                y[i] += alpha * v * xj;
+                acc += v * x[i];
+            } else if i == j {
+                acc += v * xj;
+            }
+        }
+        y[j] += alpha * acc;
+    }
+}

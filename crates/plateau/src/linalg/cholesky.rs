@@ -1,0 +1,384 @@
+//! Sparse Cholesky factorisation $A = P^\top L L^\top P$ of a symmetric positive definite matrix,
+//! with the symbolic analysis (fill-reducing ordering, elimination tree, supernodes) kept apart
+//! from the numeric factorisation.
+//!
+//! The sparsity pattern of a stiffness matrix depends only on the mesh, so the Pinkall–Polthier
+//! iteration (Polthier §2.4, §3.4) analyses once per connectivity ([`SymbolicCholesky::new`]) and
+//! refactors numerically for every new set of cotangent weights ([`Cholesky::refactor`], which
+//! reuses the factor buffer and the workspace and allocates nothing).
+//!
+//! Backend: faer's low-level `sparse::linalg::cholesky` API. It was chosen over the high-level
+//! `solvers::{SymbolicLlt, Llt}` because it lets the factor values and the numeric workspace be
+//! kept between refactorisations and takes the parallelism as an argument instead of reading the
+//! global setting; see `benches/results/2026-12-13-solver.md` for the measured difference. Only
+//! the lower triangle of the matrix is read.
+
+use std::sync::Arc;
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky as fc;
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side, Spec};
+
+use super::SolveError;
+
+/// The fill-reducing ordering used by the symbolic analysis.
+///
+/// Mirrors faer's `SymmetricOrdering` but owns its permutation, so the analysis does not borrow.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum SymmetricOrdering {
+    /// Approximate minimum degree (faer's built-in AMD).
+    #[default]
+    Amd,
+    /// No reordering.
+    Identity,
+    /// A caller-supplied permutation, e.g. a nested-dissection ordering of the mesh
+    /// ([`super::nested_dissection`]). `fwd[i]` is the old index of new row `i` (the convention
+    /// of faer and of scikit-sparse's `Factor.P()`).
+    Custom(Vec<usize>),
+}
+
+/// Options of the symbolic analysis and of every factorisation built from it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CholeskyOptions {
+    /// Fill-reducing ordering.
+    pub ordering: SymmetricOrdering,
+    /// When to use the supernodal (blocked) rather than the simplicial factorisation. faer's
+    /// `AUTO` picks simplicial for mesh Laplacians of ~10k vertices where supernodal is about
+    /// twice as fast, so the default forces supernodal.
+    pub supernodal: SupernodalThreshold,
+    /// Parallelism of the numeric factorisation and the solves. `Par::Seq` by default: on the
+    /// 2-core benchmark machine the rayon-parallel supernodal solve was several times slower.
+    pub par: Par,
+}
+
+impl Default for CholeskyOptions {
+    fn default() -> Self {
+        CholeskyOptions {
+            ordering: SymmetricOrdering::Amd,
+            supernodal: SupernodalThreshold::FORCE_SUPERNODAL,
+            par: Par::Seq,
+        }
+    }
+}
+
+#[derive(Debug)]
+struct SymbolicInner {
+    faer: fc::SymbolicCholesky<usize>,
+    n: usize,
+    /// Column pointers of the analysed lower-triangle pattern.
+    col_ptr: Vec<usize>,
+    /// Fingerprint of the analysed lower-triangle row indices.
+    row_hash: u64,
+    par: Par,
+    numeric_req: StackReq,
+}
+
+/// The symbolic analysis of a sparse Cholesky factorisation: ordering, elimination tree and
+/// supernodal structure of $L$ for a given n×n pattern. Cheap to clone (shared).
+#[derive(Clone, Debug)]
+pub struct SymbolicCholesky {
+    inner: Arc<SymbolicInner>,
+}
+
+/// Lower-triangle pattern summary used to check that a refactorised matrix matches the analysis.
+fn lower_pattern(pattern: SymbolicSparseColMatRef<'_, usize>) -> (Vec<usize>, u64) {
+    let n = pattern.ncols();
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    col_ptr.push(0);
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut count = 0;
+    for j in 0..n {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            if i >= j {
+                count += 1;
+                h = (h ^ (i as u64)).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        }
+        h = (h ^ u64::MAX).wrapping_mul(0x0000_0100_0000_01b3);
+        col_ptr.push(count);
+    }
+    (col_ptr, h)
+}
+
+impl SymbolicCholesky {
+    /// Analyses the lower triangle of an n×n symmetric `pattern`: computes the fill-reducing
+    /// ordering and the symbolic factor.
+    ///
+    /// # Errors
+    /// [`SolveError::DimensionMismatch`] if the pattern is not square,
+    /// [`SolveError::InvalidOrdering`] for a custom ordering that is not a permutation of `0..n`,
+    /// [`SolveError::OutOfMemory`] / [`SolveError::IndexOverflow`] for resource failure.
+    pub fn new(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        options: &CholeskyOptions,
+    ) -> Result<Self, SolveError> {
+        let n = pattern.nrows();
+        if pattern.ncols() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "matrix columns",
+                expected: n,
+                got: pattern.ncols(),
+            });
+        }
+        let params = fc::CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: options.supernodal,
+            ..Default::default()
+        };
+        let inv;
+        let faer = match &options.ordering {
+            SymmetricOrdering::Amd => fc::factorize_symbolic_cholesky(
+                pattern,
+                Side::Lower,
+                fc::SymmetricOrdering::Amd,
+                params,
+            )?,
+            // The identity is passed as an explicit permutation: faer's unpermuted simplicial
+            // path transposes the whole matrix instead of selecting the lower triangle, which
+            // breaks full symmetric storage.
+            SymmetricOrdering::Identity | SymmetricOrdering::Custom(_) => {
+                let identity: Vec<usize>;
+                let fwd = match &options.ordering {
+                    SymmetricOrdering::Custom(fwd) => fwd,
+                    _ => {
+                        identity = (0..n).collect();
+                        &identity
+                    }
+                };
+                inv = inverse_permutation(fwd, n)?;
+                let perm = PermRef::new_checked(fwd, &inv, n);
+                fc::factorize_symbolic_cholesky(
+                    pattern,
+                    Side::Lower,
+                    fc::SymmetricOrdering::Custom(perm),
+                    params,
+                )?
+            }
+        };
+        let numeric_req = faer.factorize_numeric_llt_scratch::<f64>(options.par, Spec::default());
+        let (col_ptr, row_hash) = lower_pattern(pattern);
+        Ok(SymbolicCholesky {
+            inner: Arc::new(SymbolicInner {
+                faer,
+                n,
+                col_ptr,
+                row_hash,
+                par: options.par,
+                numeric_req,
+            }),
+        })
+    }
+
+    /// Dimension n of the analysed matrix.
+    pub fn n(&self) -> usize {
+        self.inner.n
+    }
+
+    /// Number of stored values of the factor $L$ (explicit zeros inside supernodes included).
+    pub fn factor_len(&self) -> usize {
+        self.inner.faer.len_val()
+    }
+
+    /// Whether the supernodal (blocked) factorisation was selected.
+    pub fn is_supernodal(&self) -> bool {
+        matches!(
+            self.inner.faer.raw(),
+            fc::SymbolicCholeskyRaw::Supernodal(_)
+        )
+    }
+
+    /// The fill-reducing permutation in use (`fwd[i]` = old index of new row `i`), if any.
+    pub fn permutation(&self) -> Option<&[usize]> {
+        self.inner.faer.perm().map(|p| p.arrays().0)
+    }
+
+    fn check_matrix(&self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
+        let n = self.inner.n;
+        if a.nrows() != n || a.ncols() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "matrix",
+                expected: n,
+                got: if a.nrows() != n { a.nrows() } else { a.ncols() },
+            });
+        }
+        let (col_ptr, h) = lower_pattern(a.symbolic());
+        if col_ptr != self.inner.col_ptr || h != self.inner.row_hash {
+            return Err(SolveError::PatternMismatch);
+        }
+        check_finite(a)
+    }
+}
+
+/// Returns `NonFinite` for the first NaN/∞ stored in `a` (either triangle: a non-finite value
+/// anywhere in the input is reported even where it would not be read).
+pub(crate) fn check_finite(a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
+    for j in 0..a.ncols() {
+        for (&i, &v) in a
+            .symbolic()
+            .row_idx_of_col_raw(j)
+            .iter()
+            .zip(a.val_of_col(j))
+        {
+            if !v.is_finite() {
+                return Err(SolveError::NonFinite {
+                    what: "matrix",
+                    row: i,
+                    col: j,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError> {
+    if fwd.len() != n {
+        return Err(SolveError::InvalidOrdering { n });
+    }
+    let mut inv = vec![usize::MAX; n];
+    for (new, &old) in fwd.iter().enumerate() {
+        if old >= n || inv[old] != usize::MAX {
+            return Err(SolveError::InvalidOrdering { n });
+        }
+        inv[old] = new;
+    }
+    Ok(inv)
+}
+
+/// A numeric sparse Cholesky factorisation $P A P^\top = L L^\top$ built on a
+/// [`SymbolicCholesky`]. Shape n×n; the matrix must be symmetric positive definite, and only its
+/// lower triangle is read.
+pub struct Cholesky {
+    symbolic: SymbolicCholesky,
+    values: Vec<f64>,
+    workspace: MemBuffer,
+    /// `None` while the factor is valid; the error of the last failed factorisation otherwise.
+    failed: Option<SolveError>,
+}
+
+impl std::fmt::Debug for Cholesky {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Cholesky")
+            .field("symbolic", &self.symbolic)
+            .field("factor_len", &self.values.len())
+            .field("failed", &self.failed)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Cholesky {
+    /// Factors `a` (n×n, symmetric positive definite, same pattern as the analysis).
+    ///
+    /// # Errors
+    /// Bad input: [`SolveError::DimensionMismatch`], [`SolveError::PatternMismatch`],
+    /// [`SolveError::NonFinite`]. Numerical failure: [`SolveError::NotPositiveDefinite`] with the
+    /// original column of the failed pivot. Resource failure: [`SolveError::OutOfMemory`].
+    pub fn factor(
+        symbolic: &SymbolicCholesky,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<Self, SolveError> {
+        let mut values = Vec::new();
+        values
+            .try_reserve_exact(symbolic.factor_len())
+            .map_err(|_| SolveError::OutOfMemory)?;
+        values.resize(symbolic.factor_len(), 0.0);
+        let workspace =
+            MemBuffer::try_new(symbolic.inner.numeric_req).map_err(|_| SolveError::OutOfMemory)?;
+        let mut chol = Cholesky {
+            symbolic: symbolic.clone(),
+            values,
+            workspace,
+            failed: None,
+        };
+        chol.refactor(a)?;
+        Ok(chol)
+    }
+
+    /// Numeric refactorisation with new values on the analysed pattern, reusing the factor buffer
+    /// and the workspace (no allocation).
+    ///
+    /// After an error the factorisation is unusable until a later refactor succeeds; `solve`
+    /// returns the same error meanwhile.
+    ///
+    /// # Errors
+    /// As [`Cholesky::factor`].
+    pub fn refactor(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
+        let r = self.refactor_inner(a);
+        self.failed = r.as_ref().err().cloned();
+        r
+    }
+
+    fn refactor_inner(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
+        let inner = &self.symbolic.inner;
+        self.symbolic.check_matrix(a)?;
+        let stack = MemStack::new(&mut self.workspace);
+        let r = inner.faer.factorize_numeric_llt(
+            &mut self.values,
+            a,
+            Side::Lower,
+            LltRegularization::default(),
+            inner.par,
+            stack,
+            Spec::default(),
+        );
+        match r {
+            Ok(_) => Ok(()),
+            Err(LltError::NonPositivePivot { index }) => {
+                let column = match inner.faer.perm() {
+                    Some(p) => p.arrays().0.get(index).copied().unwrap_or(index),
+                    None => index,
+                };
+                Err(SolveError::NotPositiveDefinite { column })
+            }
+        }
+    }
+
+    /// The symbolic analysis this factorisation is built on.
+    pub fn symbolic(&self) -> &SymbolicCholesky {
+        &self.symbolic
+    }
+
+    /// Solves $A X = B$ in place for all columns of `rhs` (n×k) at once.
+    ///
+    /// # Errors
+    /// [`SolveError::DimensionMismatch`] if `rhs` does not have n rows, [`SolveError::NonFinite`]
+    /// for a NaN/∞ in `rhs`, the error of the last factorisation if it failed, and
+    /// [`SolveError::OutOfMemory`].
+    pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
+        let inner = &self.symbolic.inner;
+        if rhs.nrows() != inner.n {
+            return Err(SolveError::DimensionMismatch {
+                what: "rhs rows",
+                expected: inner.n,
+                got: rhs.nrows(),
+            });
+        }
+        for j in 0..rhs.ncols() {
+            for i in 0..rhs.nrows() {
+                if !rhs[(i, j)].is_finite() {
+                    return Err(SolveError::NonFinite {
+                        what: "rhs",
+                        row: i,
+                        col: j,
+                    });
+                }
+            }
+        }
+        if inner.n == 0 || rhs.ncols() == 0 {
+            return Ok(());
+        }
+        let req = inner
+            .faer
+            .solve_in_place_scratch::<f64>(rhs.ncols(), inner.par);
+        let mut mem = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
+        let llt = fc::LltRef::new(&inner.faer, &self.values);
+        llt.solve_in_place_with_conj(Conj::No, rhs, inner.par, MemStack::new(&mut mem));
+        Ok(())
+    }
+}

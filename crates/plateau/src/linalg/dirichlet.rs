@@ -1,0 +1,645 @@
+//! The one solve path for Dirichlet-type problems: minimise $\tfrac12 \sum_c x_c^\top A x_c - b^\top x$
+//! over maps $x: V \to \mathbb R^d$ ($d = 1..3$ components sharing one symmetric PSD matrix $A$,
+//! e.g. the cotan Laplacian of Polthier eq. (2.7)) subject to per-vertex conditions.
+//!
+//! Each vertex is [`Condition::Free`] (natural/Neumann boundary), [`Condition::Fixed`]
+//! (Dirichlet), [`Condition::OnLine`] (a boundary vertex sliding on a straight line) or
+//! [`Condition::InPlane`] (free boundary on a mirror plane) — the boundary conditions of Polthier
+//! Definition 21. A constrained vertex is parametrised as $x_v = c_v + B_v y_v$ with $B_v$ a d×k
+//! orthonormal basis (k = 0 fixed, 1 line, d−1 plane, d free), and the energy is minimised over
+//! $y$: $K y = B^\top (b - A c)$ with $K = B^\top (A \otimes I_d) B$ (assembled sparsely). When all
+//! vertices are `Free` or `Fixed` the components decouple: $A_{ff} X_f = B_f - A_{fc} X_c$, one
+//! factorisation shared by d right-hand sides (compare geometry-central's `blockDecomposeSquare`
+//! and libigl's `min_quad_with_fixed`).
+//!
+//! [`DirichletSolver`] is built once from the pattern of $A$ and the conditions and keeps the
+//! symbolic factorisation; each [`DirichletSolver::solve`] with new values on the same pattern (the
+//! next Pinkall–Polthier step) only refactors numerically. [`NeumannSolver`] handles the singular
+//! pure Neumann problem on closed surfaces: the space of Wardetzky §2.1 with $\int u = 0$.
+
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
+use faer::{Mat, MatRef};
+use glam::DVec3;
+
+use super::cholesky::{check_finite, Cholesky, CholeskyOptions, SymbolicCholesky};
+use super::{sym_lower_mul_add, SolveError};
+
+/// The condition on one vertex of a (vector-valued) Dirichlet problem (Polthier Definition 21).
+///
+/// For `dim` < 3 components only the first `dim` coordinates of the vectors are used; a scalar
+/// problem uses `Free` and `Fixed` (see [`Condition::fixed_scalar`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Condition {
+    /// No constraint; a free boundary vertex gets the natural (Neumann) condition.
+    Free,
+    /// Dirichlet: the value is prescribed.
+    Fixed(DVec3),
+    /// The vertex may slide along the line $\{point + t\,direction\}$; at the solution the energy
+    /// gradient is orthogonal to the line.
+    OnLine {
+        /// A point of the line.
+        point: DVec3,
+        /// Its direction (any nonzero length).
+        direction: DVec3,
+    },
+    /// The vertex may move in the plane through `point` with normal `normal` (a mirror plane); at
+    /// the solution the energy gradient is parallel to the normal.
+    InPlane {
+        /// A point of the plane.
+        point: DVec3,
+        /// Its normal (any nonzero length).
+        normal: DVec3,
+    },
+}
+
+impl Condition {
+    /// `Fixed` for a scalar problem: value `v` in the first component.
+    pub fn fixed_scalar(v: f64) -> Self {
+        Condition::Fixed(DVec3::new(v, 0.0, 0.0))
+    }
+}
+
+/// Options of a [`DirichletSolver`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DirichletOptions {
+    /// Options of the sparse Cholesky factorisation of the reduced system.
+    pub cholesky: CholeskyOptions,
+    /// Use the coupled tangent-coordinate system even when every condition is `Free`/`Fixed`
+    /// (for testing that both paths agree).
+    pub force_coupled: bool,
+}
+
+/// Pattern fingerprint of the whole stored matrix: the reduced values are gathered by position.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct Fingerprint {
+    col_ptr: Vec<usize>,
+    hash: u64,
+}
+
+impl Fingerprint {
+    fn of(p: SymbolicSparseColMatRef<'_, usize>) -> Self {
+        let mut col_ptr = Vec::with_capacity(p.ncols() + 1);
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for j in 0..p.ncols() {
+            col_ptr.push(p.col_range(j).start);
+            for &i in p.row_idx_of_col_raw(j) {
+                h = (h ^ i as u64).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+            h = (h ^ u64::MAX).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        col_ptr.push(p.col_range(p.ncols().saturating_sub(1)).end);
+        Fingerprint { col_ptr, hash: h }
+    }
+}
+
+/// Value source of a reduced entry that has no stored counterpart in A (a missing diagonal).
+const NO_SOURCE: usize = usize::MAX;
+
+/// Solver for $\min \tfrac12 \sum_c x_c^\top A x_c - b^\top x$ under per-vertex [`Condition`]s,
+/// keeping the symbolic factorisation of the reduced system across solves.
+///
+/// Shapes: A is n×n symmetric PSD (only its lower triangle is read), b and the solution are n×d.
+#[derive(Debug)]
+pub struct DirichletSolver {
+    n: usize,
+    dim: usize,
+    decoupled: bool,
+    /// First reduced DOF of each vertex (meaningful only where `k[v] > 0`).
+    offset: Vec<usize>,
+    /// Reduced DOFs per vertex (decoupled: 0 or 1 with d right-hand sides).
+    k: Vec<u8>,
+    /// Tangent basis rows B_vᵀ (coupled path only), `basis[v][a]` ∈ R^d padded to 3.
+    basis: Vec<[[f64; 3]; 3]>,
+    /// c_v: fixed values, line/plane points, zero for free vertices; n×d.
+    origin: Mat<f64>,
+    /// Whether any vertex has a nonzero origin (skips b − A c otherwise).
+    has_origin: bool,
+    /// Vertex of each reduced DOF (to report failed pivots in the numbering of A).
+    dof_vertex: Vec<usize>,
+    pattern: Fingerprint,
+    k_pattern: SymbolicSparseColMat<usize>,
+    src: Vec<usize>,
+    coef: Vec<f64>,
+    k_values: Vec<f64>,
+    symbolic: Option<SymbolicCholesky>,
+    factor: Option<Cholesky>,
+}
+
+fn orthonormal_complement(n: DVec3) -> [DVec3; 2] {
+    let n = n.normalize();
+    let a = if n.x.abs() <= n.y.abs() && n.x.abs() <= n.z.abs() {
+        DVec3::X
+    } else if n.y.abs() <= n.z.abs() {
+        DVec3::Y
+    } else {
+        DVec3::Z
+    };
+    let t1 = n.cross(a).normalize();
+    [t1, n.cross(t1)]
+}
+
+fn truncate(v: DVec3, dim: usize) -> DVec3 {
+    DVec3::new(
+        v.x,
+        if dim > 1 { v.y } else { 0.0 },
+        if dim > 2 { v.z } else { 0.0 },
+    )
+}
+
+impl DirichletSolver {
+    /// Builds the solver for matrices with sparsity `pattern` (n×n, the lower triangle is used),
+    /// one condition per vertex, and `dim` ∈ 1..=3 components; computes the symbolic
+    /// factorisation of the reduced system.
+    ///
+    /// # Errors
+    /// [`SolveError::DimensionMismatch`] if `conditions.len() != n`, the pattern is not square or
+    /// `dim` ∉ 1..=3; [`SolveError::NonFinite`] for a NaN/∞ in a condition;
+    /// [`SolveError::InvalidCondition`] for a zero direction/normal; resource errors of
+    /// [`SymbolicCholesky::new`].
+    pub fn new(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        conditions: &[Condition],
+        dim: usize,
+        options: &DirichletOptions,
+    ) -> Result<Self, SolveError> {
+        let n = pattern.nrows();
+        if pattern.ncols() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "matrix columns",
+                expected: n,
+                got: pattern.ncols(),
+            });
+        }
+        if conditions.len() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "conditions",
+                expected: n,
+                got: conditions.len(),
+            });
+        }
+        if !(1..=3).contains(&dim) {
+            return Err(SolveError::DimensionMismatch {
+                what: "components (1..=3)",
+                expected: 3,
+                got: dim,
+            });
+        }
+        let decoupled = !options.force_coupled
+            && conditions
+                .iter()
+                .all(|c| matches!(c, Condition::Free | Condition::Fixed(_)));
+
+        let mut k = vec![0u8; n];
+        let mut basis = if decoupled {
+            Vec::new()
+        } else {
+            vec![[[0.0; 3]; 3]; n]
+        };
+        let mut origin = Mat::<f64>::zeros(n, dim);
+        let mut has_origin = false;
+        for (v, c) in conditions.iter().enumerate() {
+            let finite = |p: DVec3| -> Result<DVec3, SolveError> {
+                let p = truncate(p, dim);
+                if p.is_finite() {
+                    Ok(p)
+                } else {
+                    Err(SolveError::NonFinite {
+                        what: "condition",
+                        row: v,
+                        col: 0,
+                    })
+                }
+            };
+            let (c0, tangents): (DVec3, Vec<DVec3>) = match *c {
+                Condition::Free => (DVec3::ZERO, [DVec3::X, DVec3::Y, DVec3::Z][..dim].to_vec()),
+                Condition::Fixed(p) => (finite(p)?, Vec::new()),
+                Condition::OnLine { point, direction } => {
+                    let d = finite(direction)?;
+                    if d.length_squared() == 0.0 {
+                        return Err(SolveError::InvalidCondition {
+                            vertex: v,
+                            reason: "zero line direction",
+                        });
+                    }
+                    (finite(point)?, vec![d.normalize()])
+                }
+                Condition::InPlane { point, normal } => {
+                    let nrm = finite(normal)?;
+                    if nrm.length_squared() == 0.0 {
+                        return Err(SolveError::InvalidCondition {
+                            vertex: v,
+                            reason: "zero plane normal",
+                        });
+                    }
+                    let t = match dim {
+                        1 => Vec::new(),
+                        2 => {
+                            let u = nrm.normalize();
+                            vec![DVec3::new(-u.y, u.x, 0.0)]
+                        }
+                        _ => orthonormal_complement(nrm).to_vec(),
+                    };
+                    (finite(point)?, t)
+                }
+            };
+            for comp in 0..dim {
+                origin[(v, comp)] = c0[comp];
+            }
+            has_origin |= c0 != DVec3::ZERO;
+            if decoupled {
+                k[v] = u8::from(!tangents.is_empty());
+            } else {
+                k[v] = tangents.len() as u8;
+                for (a, t) in tangents.iter().enumerate() {
+                    basis[v][a] = t.to_array();
+                }
+            }
+        }
+
+        let mut offset = vec![usize::MAX; n];
+        let mut dof_vertex = Vec::new();
+        for v in 0..n {
+            if k[v] > 0 {
+                offset[v] = dof_vertex.len();
+                for _ in 0..k[v] {
+                    dof_vertex.push(v);
+                }
+            }
+        }
+        let m = dof_vertex.len();
+
+        // Reduced pattern, column by column (lower triangle, sorted rows).
+        let mut col_ptr = Vec::with_capacity(m + 1);
+        col_ptr.push(0usize);
+        let mut row_idx = Vec::new();
+        let mut src = Vec::new();
+        let mut coef = Vec::new();
+        let mut entries: Vec<(usize, usize)> = Vec::new();
+        for j in 0..n {
+            if k[j] == 0 {
+                continue;
+            }
+            entries.clear();
+            let range = pattern.col_range(j);
+            for (pos, &i) in range.zip(pattern.row_idx_of_col_raw(j)) {
+                if i >= j && k[i] > 0 {
+                    entries.push((i, pos));
+                }
+            }
+            entries.sort_unstable();
+            if entries.first().is_none_or(|&(i, _)| i != j) {
+                entries.insert(0, (j, NO_SOURCE));
+            }
+            for b in 0..k[j] as usize {
+                for &(i, pos) in &entries {
+                    if i == j {
+                        // B_jᵀB_j = I: only the diagonal of the diagonal block is nonzero.
+                        row_idx.push(offset[j] + b);
+                        src.push(pos);
+                        if !decoupled {
+                            coef.push(1.0);
+                        }
+                        continue;
+                    }
+                    for a in 0..k[i] as usize {
+                        row_idx.push(offset[i] + a);
+                        src.push(pos);
+                        if !decoupled {
+                            let (bi, bj) = (basis[i][a], basis[j][b]);
+                            coef.push(bi[0] * bj[0] + bi[1] * bj[1] + bi[2] * bj[2]);
+                        }
+                    }
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let nnz = row_idx.len();
+        // SAFETY-free constructor: the pattern is valid by construction (sorted, in bounds).
+        let k_pattern = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
+        let symbolic = if m > 0 {
+            Some(SymbolicCholesky::new(
+                k_pattern.as_ref(),
+                &options.cholesky,
+            )?)
+        } else {
+            None
+        };
+        Ok(DirichletSolver {
+            n,
+            dim,
+            decoupled,
+            offset,
+            k,
+            basis,
+            origin,
+            has_origin,
+            dof_vertex,
+            pattern: Fingerprint::of(pattern),
+            k_pattern,
+            src,
+            coef,
+            k_values: vec![0.0; nnz],
+            symbolic,
+            factor: None,
+        })
+    }
+
+    /// Whether the fast path is in use: all conditions `Free`/`Fixed`, one factorisation of
+    /// $A_{ff}$ shared by the d components.
+    pub fn is_decoupled(&self) -> bool {
+        self.decoupled
+    }
+
+    /// Number of unknowns of the reduced system (free vertices in the decoupled path; Σ k_v in the
+    /// coupled one).
+    pub fn n_reduced(&self) -> usize {
+        self.dof_vertex.len()
+    }
+
+    /// Number of components d.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Solves $\min_x \tfrac12 \sum_c x_c^\top A x_c - b^\top x$ under the conditions, for the
+    /// values of `a` (n×n, the analysed pattern); `b` is n×d (zero for a harmonic map). Refactors
+    /// numerically only. Returns the full n×d solution, constrained vertices included.
+    ///
+    /// # Errors
+    /// Bad input: [`SolveError::DimensionMismatch`], [`SolveError::PatternMismatch`],
+    /// [`SolveError::NonFinite`]. Numerical failure: [`SolveError::NotPositiveDefinite`] naming
+    /// the vertex (row of A) whose pivot failed, e.g. a component of the mesh with no constrained
+    /// vertex. Resource failure: [`SolveError::OutOfMemory`].
+    ///
+    /// A singular PSD reduced system (e.g. a Laplacian component with no constrained vertex) is
+    /// not reliably reported: rounding can leave a tiny positive last pivot, giving an arbitrary
+    /// null-space component. Use [`NeumannSolver`] for that case.
+    pub fn solve(
+        &mut self,
+        a: SparseColMatRef<'_, usize, f64>,
+        b: MatRef<'_, f64>,
+    ) -> Result<Mat<f64>, SolveError> {
+        let (n, d) = (self.n, self.dim);
+        if a.nrows() != n || a.ncols() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "matrix",
+                expected: n,
+                got: if a.nrows() != n { a.nrows() } else { a.ncols() },
+            });
+        }
+        if b.nrows() != n || b.ncols() != d {
+            return Err(SolveError::DimensionMismatch {
+                what: if b.nrows() != n {
+                    "rhs rows"
+                } else {
+                    "rhs columns"
+                },
+                expected: if b.nrows() != n { n } else { d },
+                got: if b.nrows() != n { b.nrows() } else { b.ncols() },
+            });
+        }
+        if Fingerprint::of(a.symbolic()) != self.pattern {
+            return Err(SolveError::PatternMismatch);
+        }
+        check_finite(a)?;
+        for c in 0..d {
+            for i in 0..n {
+                if !b[(i, c)].is_finite() {
+                    return Err(SolveError::NonFinite {
+                        what: "rhs",
+                        row: i,
+                        col: c,
+                    });
+                }
+            }
+        }
+
+        // r = b − A c
+        let mut r = b.to_owned();
+        if self.has_origin {
+            sym_lower_mul_add(a, self.origin.as_ref(), r.as_mut(), -1.0);
+        }
+        let mut x = self.origin.clone();
+        let m = self.dof_vertex.len();
+        if m == 0 {
+            return Ok(x);
+        }
+
+        let av = a.val();
+        for (p, kv) in self.k_values.iter_mut().enumerate() {
+            let s = self.src[p];
+            let v = if s == NO_SOURCE { 0.0 } else { av[s] };
+            *kv = if self.decoupled { v } else { v * self.coef[p] };
+        }
+        let kmat = SparseColMatRef::new(self.k_pattern.as_ref(), &self.k_values);
+        let map_err = |e: SolveError, dof_vertex: &[usize]| match e {
+            SolveError::NotPositiveDefinite { column } => SolveError::NotPositiveDefinite {
+                column: dof_vertex.get(column).copied().unwrap_or(column),
+            },
+            e => e,
+        };
+        match &mut self.factor {
+            Some(f) => f.refactor(kmat).map_err(|e| map_err(e, &self.dof_vertex))?,
+            None => {
+                let symbolic = self.symbolic.as_ref().expect("m > 0 has a symbolic factor");
+                self.factor = Some(
+                    Cholesky::factor(symbolic, kmat).map_err(|e| map_err(e, &self.dof_vertex))?,
+                );
+            }
+        }
+        let factor = self.factor.as_ref().expect("just factored");
+
+        if self.decoupled {
+            let mut y = Mat::<f64>::zeros(m, d);
+            for (dof, &v) in self.dof_vertex.iter().enumerate() {
+                for c in 0..d {
+                    y[(dof, c)] = r[(v, c)];
+                }
+            }
+            factor.solve_in_place(y.as_mut())?;
+            for (dof, &v) in self.dof_vertex.iter().enumerate() {
+                for c in 0..d {
+                    x[(v, c)] = y[(dof, c)];
+                }
+            }
+        } else {
+            let mut y = Mat::<f64>::zeros(m, 1);
+            for v in 0..n {
+                for a in 0..self.k[v] as usize {
+                    let t = self.basis[v][a];
+                    y[(self.offset[v] + a, 0)] = (0..d).map(|c| t[c] * r[(v, c)]).sum();
+                }
+            }
+            factor.solve_in_place(y.as_mut())?;
+            for v in 0..n {
+                for a in 0..self.k[v] as usize {
+                    let t = self.basis[v][a];
+                    let ya = y[(self.offset[v] + a, 0)];
+                    for c in 0..d {
+                        x[(v, c)] += t[c] * ya;
+                    }
+                }
+            }
+        }
+        Ok(x)
+    }
+}
+
+/// Solver for the pure Neumann problem $A x = b$ with A symmetric PSD whose null space is the
+/// constants on each connected component of its graph (the cotan Laplacian of a closed surface),
+/// normalised to mass-weighted mean zero: the space $\{u \in H^1 : \int u = 0\}$ of Wardetzky §2.1.
+///
+/// One vertex per component is pinned, which leaves an SPD system; the pinned rows then hold
+/// automatically when b is compatible ($\sum_{i \in C} b_i = 0$ on every component C).
+#[derive(Debug)]
+pub struct NeumannSolver {
+    inner: DirichletSolver,
+    component: Vec<usize>,
+    n_components: usize,
+    tolerance: f64,
+}
+
+fn components(pattern: SymbolicSparseColMatRef<'_, usize>) -> (Vec<usize>, usize) {
+    let n = pattern.ncols();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(parent: &mut [usize], mut x: usize) -> usize {
+        while parent[x] != x {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        x
+    }
+    for j in 0..n {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            if i < n {
+                let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+                if ri != rj {
+                    parent[ri.max(rj)] = ri.min(rj);
+                }
+            }
+        }
+    }
+    let mut label = vec![usize::MAX; n];
+    let mut comp = vec![0; n];
+    let mut count = 0;
+    for (v, c) in comp.iter_mut().enumerate() {
+        let r = find(&mut parent, v);
+        if label[r] == usize::MAX {
+            label[r] = count;
+            count += 1;
+        }
+        *c = label[r];
+    }
+    (comp, count)
+}
+
+impl NeumannSolver {
+    /// Default relative tolerance of the compatibility check $|\sum b| \le \text{tol} \sum |b|$.
+    pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+
+    /// Builds the solver for matrices with sparsity `pattern` (n×n) and `dim` components; pins the
+    /// first vertex of each connected component of the pattern's graph.
+    ///
+    /// # Errors
+    /// As [`DirichletSolver::new`].
+    pub fn new(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        dim: usize,
+        options: &DirichletOptions,
+    ) -> Result<Self, SolveError> {
+        let n = pattern.nrows();
+        if pattern.ncols() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "matrix columns",
+                expected: n,
+                got: pattern.ncols(),
+            });
+        }
+        let (component, n_components) = components(pattern);
+        let mut conditions = vec![Condition::Free; n];
+        let mut pinned = vec![false; n_components];
+        for v in 0..n {
+            if !pinned[component[v]] {
+                pinned[component[v]] = true;
+                conditions[v] = Condition::Fixed(DVec3::ZERO);
+            }
+        }
+        Ok(NeumannSolver {
+            inner: DirichletSolver::new(pattern, &conditions, dim, options)?,
+            component,
+            n_components,
+            tolerance: Self::DEFAULT_TOLERANCE,
+        })
+    }
+
+    /// Sets the relative tolerance of the compatibility check.
+    pub fn set_tolerance(&mut self, tolerance: f64) {
+        self.tolerance = tolerance;
+    }
+
+    /// Number of connected components (dimension of the null space per component of x).
+    pub fn n_components(&self) -> usize {
+        self.n_components
+    }
+
+    /// Solves $A x = b$ (A n×n PSD, b n×d) with $\sum_i m_i x_i = 0$ on every connected component,
+    /// `mass` being per-vertex weights $m_i > 0$ (e.g. lumped masses).
+    ///
+    /// # Errors
+    /// [`SolveError::Incompatible`] if on some component $|\sum b_i| > \text{tol} \sum |b_i|$ for a
+    /// column; [`SolveError::DimensionMismatch`] for a mass vector of the wrong length;
+    /// [`SolveError::NonFinite`] for a non-finite or non-positive mass; otherwise as
+    /// [`DirichletSolver::solve`].
+    pub fn solve(
+        &mut self,
+        a: SparseColMatRef<'_, usize, f64>,
+        b: MatRef<'_, f64>,
+        mass: &[f64],
+    ) -> Result<Mat<f64>, SolveError> {
+        let n = self.inner.n;
+        if mass.len() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "mass",
+                expected: n,
+                got: mass.len(),
+            });
+        }
+        if let Some(i) = mass.iter().position(|m| !(m.is_finite() && *m > 0.0)) {
+            return Err(SolveError::NonFinite {
+                what: "mass",
+                row: i,
+                col: 0,
+            });
+        }
+        if b.nrows() == n && b.ncols() == self.inner.dim {
+            for c in 0..b.ncols() {
+                let mut sum = vec![0.0; self.n_components];
+                let mut abs = vec![0.0; self.n_components];
+                for i in 0..n {
+                    sum[self.component[i]] += b[(i, c)];
+                    abs[self.component[i]] += b[(i, c)].abs();
+                }
+                for (s, t) in sum.iter().zip(&abs) {
+                    if s.abs() > self.tolerance * t {
+                        return Err(SolveError::Incompatible {
+                            residual: s.abs() / t,
+                        });
+                    }
+                }
+            }
+        }
+        let mut x = self.inner.solve(a, b)?;
+        for c in 0..x.ncols() {
+            let mut mx = vec![0.0; self.n_components];
+            let mut m = vec![0.0; self.n_components];
+            for i in 0..n {
+                mx[self.component[i]] += mass[i] * x[(i, c)];
+                m[self.component[i]] += mass[i];
+            }
+            for i in 0..n {
+                x[(i, c)] -= mx[self.component[i]] / m[self.component[i]];
+            }
+        }
+        Ok(x)
+    }
+}
