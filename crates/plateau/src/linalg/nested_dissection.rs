@@ -12,7 +12,7 @@ use glam::DVec3;
 use super::SolveError;
 
 /// Subsets at most this large are numbered as they are.
-const LEAF: usize = 48;
+const LEAF: usize = 8;
 
 struct Nd<'a> {
     adj_ptr: Vec<usize>,
