@@ -19,4 +19,7 @@ pub enum Error {
     /// A finite-element operator could not be built.
     #[error(transparent)]
     Fem(#[from] crate::fem::FemError),
+    /// A linear solve failed.
+    #[error(transparent)]
+    Solve(#[from] crate::linalg::SolveError),
 }
