@@ -23,7 +23,8 @@ fn assert_close(a: MatRef<'_, f64>, b: MatRef<'_, f64>, tol: f64) {
     for j in 0..a.ncols() {
         for i in 0..a.nrows() {
             let d = (a[(i, j)] - b[(i, j)]).abs();
-            if !(d <= worst.0) {
+            // NaN counts as worst.
+            if d.is_nan() || d > worst.0 {
                 worst = (d, i, j);
             }
         }
