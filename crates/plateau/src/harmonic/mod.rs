@@ -1,11 +1,15 @@
 //! Discrete harmonic maps and their conjugates (Polthier §2.2–2.4).
 //!
-//! [`conjugate`] integrates the discrete Cauchy–Riemann equations (Definition 33) in both
+//! [`dirichlet`] computes harmonic maps under fixed, sliding, planar and natural boundary
+//! conditions (Definition 21); [`conjugate`] integrates the discrete Cauchy–Riemann equations (Definition 33) in both
 //! directions, S_h → S*_h and S*_h → S_h (Theorem 37), and reports closedness defects and periods.
 
 pub mod conjugate;
+pub mod dirichlet;
 
+pub use crate::linalg::dirichlet::Condition;
 pub use conjugate::{conjugate_cr, conjugate_p1, CrConjugate, P1Conjugate};
+pub use dirichlet::{harmonic_cr, harmonic_p1, HarmonicMap, P1HarmonicSolver};
 
 use crate::mesh::FaceId;
 
@@ -31,6 +35,12 @@ pub enum HarmonicError {
         /// Index of the first offending entry.
         index: usize,
     },
+    /// An operator could not be assembled (e.g. a degenerate face).
+    #[error(transparent)]
+    Fem(#[from] crate::fem::FemError),
+    /// The linear solve failed.
+    #[error(transparent)]
+    Solve(#[from] crate::linalg::SolveError),
     /// A triangle has zero area, so its gradient and rotation J are undefined.
     #[error("{face} is degenerate (area {area:e}); J∇u is undefined there")]
     DegenerateFace {
