@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use plateau::io::{Encoding, Format};
 
 /// Discrete minimal surfaces and discrete differential geometry on simplicial surfaces.
@@ -31,6 +31,14 @@ pub enum Command {
     /// Make the face orientations of a mesh coherent, flipping as few components' faces as needed.
     #[command(after_help = "Example:\n  plateau orient soup.off fixed.off")]
     Orient(ConvertArgs),
+    /// Export a discrete operator (stiffness, mass, Laplacian) as a Matrix Market file.
+    #[command(
+        after_help = "Sign convention: stiffness matrices are positive semidefinite (E_D(u) = ½uᵀLu);\n\
+        symmetric matrices are written as their lower triangle with a `symmetric` header.\n\
+        P1 operators are indexed by vertex (0-based ids = file order), Crouzeix–Raviart ones by edge.\n\
+        Example:\n  plateau operator cotan surface.obj -o L.mtx"
+    )]
+    Operator(OperatorArgs),
     /// Print a shell completion script.
     #[command(
         after_help = "Example:\n  plateau completions bash > /etc/bash_completion.d/plateau"
@@ -51,6 +59,60 @@ pub struct InfoArgs {
     /// Input format, overriding the extension.
     #[arg(long, value_name = "FMT")]
     pub format: Option<Format>,
+}
+
+#[derive(Args, Debug)]
+pub struct OperatorArgs {
+    /// Which operator.
+    #[arg(value_enum)]
+    pub kind: OperatorKind,
+    /// Mesh file.
+    pub mesh: PathBuf,
+    /// Output Matrix Market file.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+    /// Input format, overriding the extension.
+    #[arg(long, value_name = "FMT")]
+    pub format: Option<Format>,
+    /// Intrinsic mollification (Sharp–Crane): lengthen every edge so each triangle satisfies the
+    /// triangle inequality with margin DELTA (relative to the mean edge length); for cotan and idt-cotan.
+    #[arg(long, value_name = "DELTA")]
+    pub mollify: Option<f64>,
+}
+
+/// The operators `plateau operator` exports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum OperatorKind {
+    /// P1 cotangent stiffness L (Polthier eq. 2.7–2.8), PSD.
+    Cotan,
+    /// P1 Galerkin mass matrix.
+    MassFull,
+    /// P1 barycentric lumped mass (diagonal).
+    MassLumped,
+    /// P1 circumcentric (Voronoi) lumped mass with the obtuse-triangle rule (diagonal).
+    MassVoronoi,
+    /// Crouzeix–Raviart stiffness on edge midpoints (Polthier eq. 2.10–2.11), PSD.
+    CrCotan,
+    /// Crouzeix–Raviart mass on edge midpoints (diagonal).
+    CrMass,
+    /// Combinatorial (graph) Laplacian D − A (Polthier Def. 40).
+    Combinatorial,
+    /// Distance-weighted graph Laplacian (weights 1/|p_i − p_j|).
+    DistanceWeighted,
+    /// Five-point Laplacian of a regular grid.
+    FivePoint,
+    /// Laplace–Beltrami operator M⁻¹L with barycentric lumped mass (Polthier Def. 41).
+    LaplaceBeltrami,
+    /// Cotangent stiffness of the intrinsic Delaunay triangulation (no negative weights).
+    IdtCotan,
+}
+
+impl OperatorKind {
+    pub fn name(self) -> String {
+        self.to_possible_value()
+            .map(|v| v.get_name().to_string())
+            .unwrap_or_default()
+    }
 }
 
 #[derive(Args, Debug)]

@@ -188,3 +188,60 @@ fn the_readme_main_job_shows_a_discrete_minimal_catenoid() {
     let g = info(&s)["max_interior_area_gradient"].as_f64().unwrap();
     assert!(g > 1e-6, "sampled smooth catenoid: {g}");
 }
+
+#[test]
+fn operator_exports_matrix_market_with_the_documented_sign_and_indexing() {
+    use plateau::linalg::matrix_market::read_matrix_market;
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("torus.off");
+    ok(&[
+        "generate",
+        "torus",
+        "--m",
+        "9",
+        "--n",
+        "6",
+        "-o",
+        mesh.to_str().unwrap(),
+    ]);
+    let area = info(&mesh)["area"].as_f64().unwrap();
+    for (kind, rows) in [
+        ("cotan", 54),
+        ("idt-cotan", 54),
+        ("combinatorial", 54),
+        ("cr-cotan", 162),
+    ] {
+        let f = dir.path().join(format!("{kind}.mtx"));
+        ok(&[
+            "operator",
+            kind,
+            mesh.to_str().unwrap(),
+            "-o",
+            f.to_str().unwrap(),
+        ]);
+        let l = read_matrix_market(&f).unwrap();
+        assert_eq!((l.nrows(), l.ncols()), (rows, rows), "{kind}");
+        // L·1 = 0 and a positive diagonal (PSD sign convention).
+        for j in 0..l.ncols() {
+            let col: f64 = l.val_of_col(j).iter().sum();
+            assert!(col.abs() < 1e-12, "{kind}: column {j} sums to {col}");
+        }
+        assert!(l.val_of_col(0).iter().any(|&x| x > 0.0), "{kind}");
+    }
+    for kind in ["mass-full", "mass-lumped", "mass-voronoi", "cr-mass"] {
+        let f = dir.path().join(format!("{kind}.mtx"));
+        ok(&[
+            "operator",
+            kind,
+            mesh.to_str().unwrap(),
+            "-o",
+            f.to_str().unwrap(),
+        ]);
+        let m = read_matrix_market(&f).unwrap();
+        let total: f64 = (0..m.ncols()).flat_map(|j| m.val_of_col(j).to_vec()).sum();
+        assert!(
+            (total - area).abs() < 1e-12 * area,
+            "{kind}: 1ᵀM1 = {total} vs area {area}"
+        );
+    }
+}

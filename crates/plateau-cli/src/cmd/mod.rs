@@ -7,6 +7,7 @@ use crate::args::{Cli, Command};
 mod convert;
 mod generate;
 mod info;
+mod operator;
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
@@ -14,6 +15,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Generate(a) => generate::run(&a),
         Command::Convert(a) => convert::run(&a, false),
         Command::Orient(a) => convert::run(&a, true),
+        Command::Operator(a) => operator::run(&a),
         Command::Completions { shell } => {
             use clap::CommandFactory;
             let mut cmd = Cli::command();
