@@ -145,49 +145,81 @@ pub struct P1Pattern {
 }
 
 impl P1Pattern {
-    /// Computes the pattern of `mesh`: one pass over the edges, then a sort of each column.
+    /// Computes the pattern of `mesh`: one pass over the halfedges in face order, then a sort of
+    /// each column's (row, halfedge) keys, from which the value slots are read off.
     ///
     /// # Panics
-    /// If the pattern has more than `u32::MAX` entries (about 600 million vertices).
+    /// If the mesh has more than 2³¹ halfedges or the pattern more than `u32::MAX` entries.
     pub fn new(mesh: &SurfaceMesh) -> Self {
+        const DIAG: u64 = 0xFFFF_FFFF;
         let n = mesh.n_vertices();
-        let edges: Vec<[usize; 2]> = mesh
-            .edges()
-            .map(|e| mesh.edge_vertices(e).map(|v| v.idx()))
-            .collect();
+        let nh = mesh.n_halfedges();
+        assert!(nh < (1 << 31), "mesh too large for 32-bit slots");
+        let tris = mesh.triangles();
+        // Halfedge h: i → j emits (row i, col j) as its slot 0; a boundary halfedge also emits
+        // (row j, col i) as its slot 1. An interior edge's (row j, col i) is its twin's slot 0.
         let mut counts = vec![1usize; n];
-        for &[a, b] in &edges {
-            counts[a] += 1;
-            counts[b] += 1;
+        for (f, t) in tris.iter().enumerate() {
+            for k in 0..3 {
+                let (i, j) = (t[k].idx(), t[(k + 1) % 3].idx());
+                counts[j] += 1;
+                if mesh.is_boundary_halfedge(crate::mesh::HalfedgeId((3 * f + k) as u32)) {
+                    counts[i] += 1;
+                }
+            }
         }
-        let (col_ptr, row_idx) = compress(n, &counts, |rows, cur| {
-            for v in 0..n {
-                rows[cur[v]] = v;
-                cur[v] += 1;
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        col_ptr.push(0usize);
+        let mut acc = 0;
+        for &c in &counts {
+            acc += c;
+            col_ptr.push(acc);
+        }
+        assert!(acc < u32::MAX as usize, "pattern too large");
+        let mut keys = vec![0u64; acc];
+        let mut cur: Vec<usize> = col_ptr[..n].to_vec();
+        for v in 0..n {
+            keys[cur[v]] = ((v as u64) << 32) | DIAG;
+            cur[v] += 1;
+        }
+        for (f, t) in tris.iter().enumerate() {
+            for k in 0..3 {
+                let h = 3 * f + k;
+                let (i, j) = (t[k].idx(), t[(k + 1) % 3].idx());
+                keys[cur[j]] = ((i as u64) << 32) | ((h as u64) << 1);
+                cur[j] += 1;
+                if mesh.is_boundary_halfedge(crate::mesh::HalfedgeId(h as u32)) {
+                    keys[cur[i]] = ((j as u64) << 32) | ((h as u64) << 1) | 1;
+                    cur[i] += 1;
+                }
             }
-            for &[a, b] in &edges {
-                rows[cur[b]] = a;
-                cur[b] += 1;
-                rows[cur[a]] = b;
-                cur[a] += 1;
+        }
+        drop(cur);
+        let mut row_idx = vec![0usize; acc];
+        let mut diag = vec![0u32; n];
+        let mut halfedge_slots = vec![[0u32; 2]; nh];
+        for j in 0..n {
+            let col = &mut keys[col_ptr[j]..col_ptr[j + 1]];
+            col.sort_unstable();
+            for (k, &key) in col.iter().enumerate() {
+                let slot = col_ptr[j] + k;
+                row_idx[slot] = (key >> 32) as usize;
+                let low = key & DIAG;
+                if low == DIAG {
+                    diag[j] = slot as u32;
+                } else {
+                    let h = (low >> 1) as usize;
+                    if low & 1 == 1 {
+                        halfedge_slots[h][1] = slot as u32;
+                    } else {
+                        halfedge_slots[h][0] = slot as u32;
+                        if let Some(t) = mesh.twin(crate::mesh::HalfedgeId(h as u32)) {
+                            halfedge_slots[t.idx()][1] = slot as u32;
+                        }
+                    }
+                }
             }
-        });
-        assert!(row_idx.len() < u32::MAX as usize, "pattern too large");
-        let diag: Vec<u32> = (0..n).map(|v| slot(&col_ptr, &row_idx, v, v)).collect();
-        let halfedge_slots = mesh
-            .triangles()
-            .iter()
-            .flat_map(|t| {
-                let t = t.map(|v| v.idx());
-                (0..3).map(move |k| (t[k], t[(k + 1) % 3]))
-            })
-            .map(|(i, j)| {
-                [
-                    slot(&col_ptr, &row_idx, i, j),
-                    slot(&col_ptr, &row_idx, j, i),
-                ]
-            })
-            .collect();
+        }
         let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         Self {
             symbolic,
