@@ -1,7 +1,7 @@
 //! Finite elements on simplicial surfaces (Polthier §1.4 and §2, Wardetzky §2.1): the conforming
-//! space S_h (`P1`, values at vertices, indexed by [`VertexId`](crate::mesh::VertexId)) and the
+//! space S_h (`P1`, values at vertices, indexed by [`VertexId`]) and the
 //! non-conforming Crouzeix–Raviart space S*_h (`Cr`, values at edge midpoints, indexed by
-//! [`EdgeId`](crate::mesh::EdgeId)), their stiffness and mass matrices, the Dirichlet energy, the
+//! [`EdgeId`]), their stiffness and mass matrices, the Dirichlet energy, the
 //! other discrete Laplacians of Polthier §2.6 and the intrinsic Delaunay Laplacian.
 //!
 //! **Sign convention.** Every stiffness matrix here is symmetric positive semidefinite, so the
