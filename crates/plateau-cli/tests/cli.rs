@@ -245,3 +245,46 @@ fn operator_exports_matrix_market_with_the_documented_sign_and_indexing() {
         );
     }
 }
+
+#[test]
+fn mobius_strip_is_reported_non_orientable_and_orient_refuses() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("mobius.obj");
+    let n = 5;
+    let mut s = String::new();
+    for (r, z) in [(1.0f64, 0.3), (1.3, -0.3)] {
+        for i in 0..n {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            s += &format!("v {} {} {z}\n", r * a.cos(), r * a.sin());
+        }
+    }
+    for i in 0..n {
+        let (a, b) = (i, i + n);
+        let (c, d) = if i + 1 < n {
+            (i + 1, i + 1 + n)
+        } else {
+            (n, 0)
+        };
+        s += &format!(
+            "f {} {} {}\nf {} {} {}\n",
+            a + 1,
+            c + 1,
+            b + 1,
+            b + 1,
+            c + 1,
+            d + 1
+        );
+    }
+    std::fs::write(&f, s).unwrap();
+    let j = info(&f);
+    assert_eq!(j["orientable"], false);
+    assert_eq!(j["euler_characteristic"], 0);
+    assert_eq!(j["edges"], 20);
+    assert!(j["problem"].as_str().unwrap().contains("not orientable"));
+    let out = plateau(&[
+        "orient",
+        f.to_str().unwrap(),
+        dir.path().join("o.obj").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
