@@ -86,6 +86,58 @@ impl IntrinsicTriangle {
     }
 }
 
+/// A triangle that knows the cotangents of its corner angles.
+pub(crate) trait CornerCot {
+    /// `cot` of the angle at corner `c`.
+    fn corner_cot(&self, c: usize) -> f64;
+}
+
+impl CornerCot for TriangleGeom {
+    #[inline(always)]
+    fn corner_cot(&self, c: usize) -> f64 {
+        TriangleGeom::corner_cot(self, c)
+    }
+}
+
+impl CornerCot for IntrinsicTriangle {
+    #[inline(always)]
+    fn corner_cot(&self, c: usize) -> f64 {
+        IntrinsicTriangle::corner_cot(self, c)
+    }
+}
+
+/// Where a cotangent refill writes: the value slots of each face's three off-diagonal pairs, and
+/// the pattern's column pointers and diagonal slots.
+struct CotTarget<'a> {
+    slots: &'a [[u32; 2]],
+    col_ptr: &'a [usize],
+    diag: &'a [u32],
+    values: &'a mut [f64],
+}
+
+/// The kernel shared by the P1 and CR stiffness refills, extrinsic and intrinsic: face `f`'s pair
+/// `k` (both slots) gets −`scale`·cot of the angle at corner `k + corner_offset`; then every
+/// diagonal is minus its column's off-diagonal sum, so L·1 = 0 exactly (eq. (2.8)).
+#[inline(always)]
+fn fill_cotangent_values<G: CornerCot>(
+    t: CotTarget<'_>,
+    scale: f64,
+    corner_offset: usize,
+    mut geom: impl FnMut(usize) -> Result<G, FemError>,
+) -> Result<(), FemError> {
+    t.values.fill(0.0);
+    for (f, slots) in t.slots.chunks_exact(3).enumerate() {
+        let g = geom(f)?;
+        for (k, &[a, b]) in slots.iter().enumerate() {
+            let w = scale * g.corner_cot((k + corner_offset) % 3);
+            t.values[a as usize] -= w;
+            t.values[b as usize] -= w;
+        }
+    }
+    set_diagonal_from_columns(t.col_ptr, t.diag, t.values, -1.0);
+    Ok(())
+}
+
 /// Builds sorted compressed columns from per-column row lists given as counts and a fill closure.
 fn compress(
     n: usize,
@@ -281,6 +333,15 @@ impl P1Pattern {
         Csc::new(self.symbolic, values)
     }
 
+    fn cot_target<'a>(&'a self, values: &'a mut [f64]) -> CotTarget<'a> {
+        CotTarget {
+            slots: &self.halfedge_slots,
+            col_ptr: self.symbolic.col_ptr(),
+            diag: &self.diag,
+            values,
+        }
+    }
+
     #[track_caller]
     fn check(&self, mesh: &SurfaceMesh, n_values: usize, values: &[f64]) {
         assert_eq!(
@@ -315,24 +376,12 @@ impl P1Pattern {
         values: &mut [f64],
     ) -> Result<(), FemError> {
         self.check(mesh, pos.len(), values);
-        values.fill(0.0);
         let pos = pos.as_slice();
-        for (f, (t, slots)) in mesh
-            .triangles()
-            .iter()
-            .zip(self.halfedge_slots.chunks_exact(3))
-            .enumerate()
-        {
-            let g = TriangleGeom::new(t.map(|v| pos[v.idx()]), f)?;
-            for (k, &[a, b]) in slots.iter().enumerate() {
-                // Halfedge k is opposite corner k+2 (eq. (2.7)).
-                let w = 0.5 * g.corner_cot((k + 2) % 3);
-                values[a as usize] -= w;
-                values[b as usize] -= w;
-            }
-        }
-        set_diagonal_from_columns(self.symbolic.col_ptr(), &self.diag, values, -1.0);
-        Ok(())
+        let tris = mesh.triangles();
+        // Halfedge k is opposite corner k+2 (eq. (2.7)).
+        fill_cotangent_values(self.cot_target(values), 0.5, 2, |f| {
+            TriangleGeom::new(tris[f].map(|v| pos[v.idx()]), f)
+        })
     }
 
     /// Re-fills the cotangent stiffness values from edge lengths, as
@@ -357,18 +406,12 @@ impl P1Pattern {
             "one length per edge expected"
         );
         self.check(mesh, self.dim(), values);
-        values.fill(0.0);
-        for (f, slots) in self.halfedge_slots.chunks_exact(3).enumerate() {
-            let fid = FaceId::new(f);
-            let g = IntrinsicTriangle::new(intrinsic::face_edge_lengths(mesh, lengths, fid), f)?;
-            for (k, &[a, b]) in slots.iter().enumerate() {
-                let w = 0.5 * g.corner_cot((k + 2) % 3);
-                values[a as usize] -= w;
-                values[b as usize] -= w;
-            }
-        }
-        set_diagonal_from_columns(self.symbolic.col_ptr(), &self.diag, values, -1.0);
-        Ok(())
+        fill_cotangent_values(self.cot_target(values), 0.5, 2, |f| {
+            IntrinsicTriangle::new(
+                intrinsic::face_edge_lengths(mesh, lengths, FaceId::new(f)),
+                f,
+            )
+        })
     }
 
     /// Re-fills the Galerkin mass values of [`p1_mass_full`](super::p1_mass_full): |T|/12 per
@@ -428,6 +471,15 @@ pub struct CrPattern {
 }
 
 impl CrPattern {
+    fn cot_target<'a>(&'a self, values: &'a mut [f64]) -> CotTarget<'a> {
+        CotTarget {
+            slots: &self.pair_slots,
+            col_ptr: self.symbolic.col_ptr(),
+            diag: &self.diag,
+            values,
+        }
+    }
+
     /// Computes the pattern of `mesh`.
     ///
     /// # Panics
@@ -566,24 +618,12 @@ impl CrPattern {
             self.nnz(),
             "value buffer of nnz entries expected"
         );
-        values.fill(0.0);
         let pos = pos.as_slice();
-        for (f, (t, slots)) in mesh
-            .triangles()
-            .iter()
-            .zip(self.pair_slots.chunks_exact(3))
-            .enumerate()
-        {
-            let g = TriangleGeom::new(t.map(|v| pos[v.idx()]), f)?;
-            for (k, &[a, b]) in slots.iter().enumerate() {
-                // Edges k and k+1 meet at corner k+1.
-                let w = 2.0 * g.corner_cot((k + 1) % 3);
-                values[a as usize] -= w;
-                values[b as usize] -= w;
-            }
-        }
-        set_diagonal_from_columns(self.symbolic.col_ptr(), &self.diag, values, -1.0);
-        Ok(())
+        let tris = mesh.triangles();
+        // Edges k and k+1 meet at corner k+1.
+        fill_cotangent_values(self.cot_target(values), 2.0, 1, |f| {
+            TriangleGeom::new(tris[f].map(|v| pos[v.idx()]), f)
+        })
     }
 
     /// Re-fills the CR stiffness values from edge lengths.
@@ -615,18 +655,12 @@ impl CrPattern {
             self.nnz(),
             "value buffer of nnz entries expected"
         );
-        values.fill(0.0);
-        for (f, slots) in self.pair_slots.chunks_exact(3).enumerate() {
-            let fid = FaceId::new(f);
-            let g = IntrinsicTriangle::new(intrinsic::face_edge_lengths(mesh, lengths, fid), f)?;
-            for (k, &[a, b]) in slots.iter().enumerate() {
-                let w = 2.0 * g.corner_cot((k + 1) % 3);
-                values[a as usize] -= w;
-                values[b as usize] -= w;
-            }
-        }
-        set_diagonal_from_columns(self.symbolic.col_ptr(), &self.diag, values, -1.0);
-        Ok(())
+        fill_cotangent_values(self.cot_target(values), 2.0, 1, |f| {
+            IntrinsicTriangle::new(
+                intrinsic::face_edge_lengths(mesh, lengths, FaceId::new(f)),
+                f,
+            )
+        })
     }
 }
 
