@@ -22,4 +22,7 @@ pub enum Error {
     /// A linear solve failed.
     #[error(transparent)]
     Solve(#[from] crate::linalg::SolveError),
+    /// A minimal-surface computation failed.
+    #[error(transparent)]
+    Minimal(#[from] crate::minimal::MinimalError),
 }

@@ -26,6 +26,7 @@ pub mod harmonic;
 pub mod io;
 pub mod linalg;
 pub mod mesh;
+pub mod minimal;
 pub mod shapes;
 
 pub use error::Error;

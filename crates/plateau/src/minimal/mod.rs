@@ -1,0 +1,101 @@
+//! Discrete minimal surfaces (Polthier §3.2–3.5; Wardetzky §3.4).
+//!
+//! - [`mean_curvature`]: the discrete mean curvature vector as the area gradient (Polthier
+//!   Definition 46, eq. (3.8)), the mean curvature functional and function of Wardetzky Lemma 3.6
+//!   and Definition 3.8, and a signed scalar mean curvature;
+//! - [`pinkall_polthier`]: Algorithm 55, the iteration of discrete harmonic maps
+//!   $F_i: M_i \to M_{i+1}$ under the boundary conditions of Definition 47, with the monitors of
+//!   Corollary 54 and Proposition 56;
+//! - [`newton`]: a Newton finish on the area functional with its exact Hessian, and
+//!   [`solve_minimal`], which runs the Pinkall–Polthier phase and then Newton.
+//!
+//! **Convergence** is measured by the area gradient restricted to the free degrees of freedom
+//! (Corollary 48): the largest norm over vertices of its component along the admissible
+//! directions of the vertex (all of R³ for a free vertex, the line of an `OnLine` vertex, the
+//! plane of an `InPlane` vertex, nothing for a fixed one). A run has converged when that norm is
+//! at most `tolerance` times its initial value, or at most `absolute_tolerance` times the mean
+//! edge length at the start (then no iteration is done).
+
+pub mod mean_curvature;
+pub mod newton;
+pub mod pinkall_polthier;
+
+pub use mean_curvature::{
+    mean_curvature_function, mean_curvature_functional, mean_curvature_vector,
+    scalar_mean_curvature, vertex_normals, MeanCurvatureMass,
+};
+pub use newton::{area_hessian, solve_minimal, AreaHessian};
+pub use pinkall_polthier::{
+    free_gradient_norm, pinkall_polthier, AreaIncrease, HarmonicStep, IterationRecord,
+    MinimalProblem, MinimalResult, MinimalSettings, Phase, PinkallPolthier, StopReason,
+};
+
+use crate::mesh::{FaceId, VertexId};
+
+/// Errors of the minimal-surface layer.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MinimalError {
+    /// A per-element array has the wrong length.
+    #[error("{what}: expected {expected} values, got {got}")]
+    DimensionMismatch {
+        /// Which input.
+        what: &'static str,
+        /// The required length.
+        expected: usize,
+        /// The given length.
+        got: usize,
+    },
+    /// A position is NaN or infinite.
+    #[error("{vertex} has a non-finite position")]
+    NonFinite {
+        /// The first offending vertex.
+        vertex: VertexId,
+    },
+    /// A vertex belongs to no triangle but is not fixed, so its position is undetermined.
+    #[error("{vertex} belongs to no triangle and must be fixed")]
+    UnreferencedVertex {
+        /// The offending vertex.
+        vertex: VertexId,
+    },
+    /// A setting is outside its domain.
+    #[error("setting {name} = {value} is invalid: {reason}")]
+    InvalidSetting {
+        /// The setting.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The domain it must lie in.
+        reason: &'static str,
+    },
+    /// A triangle degenerated (relative area below the degeneracy tolerance): the iteration
+    /// cannot continue (Proposition 56 assumes angles bounded away from 0 and π).
+    #[error("{face} degenerated at iteration {iteration} (2·area/ℓ_max² = {ratio:e})")]
+    Degenerate {
+        /// The first degenerate face.
+        face: FaceId,
+        /// The iteration whose result contains it (0: the initial surface).
+        iteration: usize,
+        /// Its 2·area/ℓ_max², about the sine of its smallest angle.
+        ratio: f64,
+    },
+    /// The regularised Newton system stayed indefinite for every damping tried.
+    #[error(
+        "Newton system not positive definite at iteration {iteration} even with damping {mu:e}"
+    )]
+    Indefinite {
+        /// The iteration.
+        iteration: usize,
+        /// The largest damping tried.
+        mu: f64,
+    },
+    /// A finite-element operator could not be assembled.
+    #[error(transparent)]
+    Fem(#[from] crate::fem::FemError),
+    /// A harmonic map could not be computed.
+    #[error(transparent)]
+    Harmonic(#[from] crate::harmonic::HarmonicError),
+    /// A linear solve failed.
+    #[error(transparent)]
+    Solve(#[from] crate::linalg::SolveError),
+}

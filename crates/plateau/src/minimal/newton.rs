@@ -1,0 +1,530 @@
+//! Newton's method on the discrete area functional (Polthier §3.3–3.5), the finish of the
+//! Pinkall–Polthier iteration (Algorithm 55), which slows down near the minimum.
+//!
+//! The Hessian of $\operatorname{area} = \sum_T \tfrac12|(x_1 - x_0)\times(x_2 - x_0)|$ is
+//! assembled exactly per triangle ([`area_hessian`]); its gradient is eq. (3.3). The Newton
+//! system is restricted to the free degrees of freedom of Definition 47 (three per free vertex,
+//! the line direction of an `OnLine` vertex, two plane directions of an `InPlane` vertex) and
+//! regularised against tangential drift and indefiniteness in Levenberg–Marquardt style,
+//! $(H + \mu\,L\otimes I_3)\,\delta = -\nabla\operatorname{area}$, with L the positive
+//! semidefinite cotan Laplacian of the current surface (eq. (2.7)); μ grows until the sparse
+//! Cholesky factorisation succeeds and shrinks after full steps. A backtracking line search on
+//! the area keeps the iterates monotone. The sparsity pattern is fixed, so the symbolic
+//! factorisation is computed once.
+
+use std::time::Instant;
+
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::Mat;
+use glam::DMat3;
+
+use super::mean_curvature::check_positions;
+use super::pinkall_polthier::{
+    check_degenerate, free_gradient_norm, tangent_basis, MinimalProblem, MinimalResult,
+    MinimalSettings, Phase, Run, StopReason,
+};
+use super::MinimalError;
+use crate::fem::P1Pattern;
+use crate::geometry::{self, DVec3, Positions};
+use crate::linalg::{Cholesky, CholeskyOptions, SolveError, SymbolicCholesky};
+use crate::mesh::{SurfaceMesh, VertexData, VertexId};
+
+/// The cross-product matrix $[v]_\times$, $[v]_\times w = v \times w$.
+fn skew(v: DVec3) -> DMat3 {
+    DMat3::from_cols(
+        DVec3::new(0.0, v.z, -v.y),
+        DVec3::new(-v.z, 0.0, v.x),
+        DVec3::new(v.y, -v.x, 0.0),
+    )
+}
+
+/// The 3×3 blocks $\partial^2 A/\partial x_k\partial x_j$ of the area Hessian of one triangle with
+/// corners $x_0, x_1, x_2$, `[k][j]`.
+///
+/// With $e_k = x_{k+2} - x_{k+1}$ the edge opposite corner k, n the unit normal and A the area,
+/// $\nabla_k A = \tfrac12 n\times e_k$ (Polthier eq. (3.3)); differentiating, with
+/// $\partial(2An)/\partial x_j = [e_j]_\times$ and $\partial n/\partial x_j = (I - nn^\top)[e_j]_\times/(2A)$,
+/// $$\frac{\partial^2 A}{\partial x_k\partial x_j} = \tfrac12 s_{kj}[n]_\times
+/// \;-\; \frac{1}{4A}[e_k]_\times(I - nn^\top)[e_j]_\times,$$
+/// where $s_{kj} = +1$ if $j = k+2$, $-1$ if $j = k+1$, $0$ if $j = k$ (indices mod 3).
+fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
+    let c = (x[1] - x[0]).cross(x[2] - x[0]);
+    let two_area = c.length();
+    if !(two_area > 0.0 && two_area.is_finite()) {
+        return None;
+    }
+    let n = c / two_area;
+    let proj = DMat3::IDENTITY - DMat3::from_cols(n * n.x, n * n.y, n * n.z);
+    let e: [DMat3; 3] = std::array::from_fn(|k| skew(x[(k + 2) % 3] - x[(k + 1) % 3]));
+    let nx = skew(n);
+    let mut h = [[DMat3::ZERO; 3]; 3];
+    for k in 0..3 {
+        for j in 0..3 {
+            let s = if j == (k + 2) % 3 {
+                0.5
+            } else if j == (k + 1) % 3 {
+                -0.5
+            } else {
+                0.0
+            };
+            h[k][j] = nx * s - e[k] * proj * e[j] * (0.5 / two_area);
+        }
+    }
+    Some(h)
+}
+
+/// The Hessian of the total area $\sum_T \operatorname{area}(T)$ with respect to the vertex
+/// positions: a symmetric 3|V|×3|V| matrix stored as 3×3 blocks on the vertex adjacency pattern
+/// of [`P1Pattern`] (block (i, j) for every edge ij and every diagonal).
+///
+/// Indefinite in general; at a fixed vertex its rows are simply not used.
+#[derive(Clone, Debug)]
+pub struct AreaHessian {
+    pattern: P1Pattern,
+    blocks: Vec<DMat3>,
+}
+
+impl AreaHessian {
+    fn zeroed(pattern: P1Pattern) -> Self {
+        AreaHessian {
+            blocks: vec![DMat3::ZERO; pattern.nnz()],
+            pattern,
+        }
+    }
+
+    /// Re-fills the blocks for new positions; `Err(face index)` for a face of zero area.
+    fn fill(&mut self, mesh: &SurfaceMesh, pos: &Positions) -> Result<(), usize> {
+        self.blocks.fill(DMat3::ZERO);
+        let diag = self.pattern.diagonal_slots();
+        let slots = self.pattern.halfedge_slots();
+        for (f, t) in mesh.triangles().iter().enumerate() {
+            let h = triangle_hessian(t.map(|v| pos[v])).ok_or(f)?;
+            for k in 0..3 {
+                let k1 = (k + 1) % 3;
+                let [a, b] = slots[3 * f + k]; // halfedge k: corner k → k+1
+                self.blocks[a as usize] += h[k][k1];
+                self.blocks[b as usize] += h[k1][k];
+                self.blocks[diag[t[k].idx()] as usize] += h[k][k];
+            }
+        }
+        Ok(())
+    }
+
+    /// The block $\partial^2\operatorname{area}/\partial x_i\partial x_j$ (entry (α, β) is
+    /// $\partial^2/\partial x_i^\alpha\partial x_j^\beta$); `None` when i and j are not adjacent
+    /// (the block is zero) or out of range.
+    pub fn block(&self, i: VertexId, j: VertexId) -> Option<DMat3> {
+        let p = self.pattern.symbolic();
+        if i.idx() >= p.nrows() || j.idx() >= p.ncols() {
+            return None;
+        }
+        let range = p.col_range(j.idx());
+        let rows = p.row_idx_of_col_raw(j.idx());
+        rows.binary_search(&i.idx())
+            .ok()
+            .map(|k| self.blocks[range.start + k])
+    }
+
+    /// The product $H\,d$ for a displacement field d. Shape |V|.
+    ///
+    /// # Panics
+    /// If `d` does not have one entry per vertex.
+    #[track_caller]
+    pub fn apply(&self, d: &VertexData<DVec3>) -> VertexData<DVec3> {
+        let p = self.pattern.symbolic();
+        assert_eq!(d.len(), p.ncols(), "one displacement per vertex");
+        let mut out = VertexData::filled(d.len(), DVec3::ZERO);
+        for j in 0..p.ncols() {
+            for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
+                out.as_mut_slice()[i] += self.blocks[s] * d.as_slice()[j];
+            }
+        }
+        out
+    }
+}
+
+/// The exact Hessian of the discrete area at `pos` (see [`AreaHessian`]).
+///
+/// # Errors
+/// [`MinimalError::DimensionMismatch`] / [`MinimalError::NonFinite`] for bad positions,
+/// [`MinimalError::Fem`] for a face of zero area (its normal, hence the Hessian, is undefined).
+pub fn area_hessian(mesh: &SurfaceMesh, pos: &Positions) -> Result<AreaHessian, MinimalError> {
+    check_positions(mesh, pos)?;
+    let mut h = AreaHessian::zeroed(P1Pattern::new(mesh));
+    h.fill(mesh, pos).map_err(|f| {
+        let face = crate::mesh::FaceId(f as u32);
+        crate::fem::FemError::DegenerateFace {
+            face,
+            area: geometry::face_areas(mesh, pos)[face],
+        }
+    })?;
+    Ok(h)
+}
+
+/// The reduced, regularised Newton system $B^\top(H + \mu L\otimes I)B$ on the free DOFs, with its
+/// fixed pattern and symbolic factorisation.
+struct NewtonSystem {
+    hessian: AreaHessian,
+    stiffness: Vec<f64>,
+    /// Reduced DOFs per vertex and their tangent bases.
+    k: Vec<usize>,
+    basis: Vec<[DVec3; 3]>,
+    offset: Vec<usize>,
+    n_dofs: usize,
+    k_pattern: SymbolicSparseColMat<usize>,
+    k_values: Vec<f64>,
+    symbolic: Option<SymbolicCholesky>,
+    factor: Option<Cholesky>,
+}
+
+impl NewtonSystem {
+    fn new(problem: &MinimalProblem) -> Result<Self, MinimalError> {
+        let pattern = P1Pattern::new(&problem.mesh);
+        let n = problem.mesh.n_vertices();
+        let (mut k, mut basis, mut offset) = (vec![0; n], vec![[DVec3::ZERO; 3]; n], vec![0; n]);
+        let mut n_dofs = 0;
+        for v in 0..n {
+            let (kv, b) = tangent_basis(&problem.conditions[v]);
+            k[v] = kv;
+            basis[v] = b;
+            offset[v] = n_dofs;
+            n_dofs += kv;
+        }
+        // Lower triangle of the reduced pattern, column by column with sorted rows.
+        let p = pattern.symbolic();
+        let mut col_ptr = vec![0usize];
+        let mut row_idx = Vec::new();
+        for j in 0..n {
+            for b in 0..k[j] {
+                for &i in p.row_idx_of_col_raw(j) {
+                    if i < j || k[i] == 0 {
+                        continue;
+                    }
+                    let first = if i == j { b } else { 0 };
+                    row_idx.extend((first..k[i]).map(|a| offset[i] + a));
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let nnz = row_idx.len();
+        let k_pattern = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
+        let symbolic = if n_dofs > 0 {
+            Some(SymbolicCholesky::new(
+                k_pattern.as_ref(),
+                &CholeskyOptions::default(),
+            )?)
+        } else {
+            None
+        };
+        Ok(NewtonSystem {
+            stiffness: vec![0.0; pattern.nnz()],
+            hessian: AreaHessian::zeroed(pattern),
+            k,
+            basis,
+            offset,
+            n_dofs,
+            k_pattern,
+            k_values: vec![0.0; nnz],
+            symbolic,
+            factor: None,
+        })
+    }
+
+    /// Refills the Hessian blocks and the cotan Laplacian at `pos`.
+    fn linearise(
+        &mut self,
+        mesh: &SurfaceMesh,
+        pos: &Positions,
+        iteration: usize,
+    ) -> Result<(), MinimalError> {
+        if self.hessian.fill(mesh, pos).is_err() {
+            // Accepted iterates are checked for degeneracy, so this names the same face.
+            check_degenerate(mesh, pos, 0.0, iteration)?;
+        }
+        self.hessian
+            .pattern
+            .stiffness_values(mesh, pos, &mut self.stiffness)?;
+        Ok(())
+    }
+
+    /// Assembles $B^\top(H + \mu L\otimes I)B$ and factors it; `Ok(false)` if not positive definite.
+    fn factor(&mut self, mu: f64) -> Result<bool, MinimalError> {
+        let Some(symbolic) = &self.symbolic else {
+            return Ok(true);
+        };
+        let p = self.hessian.pattern.symbolic();
+        let mut out = 0;
+        for j in 0..self.k.len() {
+            for b in 0..self.k[j] {
+                let tj = self.basis[j][b];
+                for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
+                    if i < j || self.k[i] == 0 {
+                        continue;
+                    }
+                    // Block of H + μ L ⊗ I at (i, j) applied to the column's tangent vector.
+                    let col = self.hessian.blocks[s] * tj + mu * self.stiffness[s] * tj;
+                    let first = if i == j { b } else { 0 };
+                    for a in first..self.k[i] {
+                        self.k_values[out] = self.basis[i][a].dot(col);
+                        out += 1;
+                    }
+                }
+            }
+        }
+        debug_assert_eq!(out, self.k_values.len());
+        let a = SparseColMatRef::new(self.k_pattern.as_ref(), &self.k_values);
+        let r = match &mut self.factor {
+            Some(f) => f.refactor(a),
+            None => Cholesky::factor(symbolic, a).map(|f| {
+                self.factor = Some(f);
+            }),
+        };
+        match r {
+            Ok(()) => Ok(true),
+            Err(SolveError::NotPositiveDefinite { .. }) => Ok(false),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// The displacement δ = −K⁻¹Bᵀg, expanded to one vector per vertex.
+    fn solve(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
+        let n = self.k.len();
+        let mut rhs = Mat::<f64>::zeros(self.n_dofs, 1);
+        for v in 0..n {
+            for a in 0..self.k[v] {
+                rhs[(self.offset[v] + a, 0)] = -self.basis[v][a].dot(g.as_slice()[v]);
+            }
+        }
+        if let Some(f) = &self.factor {
+            f.solve_in_place(rhs.as_mut())?;
+        }
+        Ok((0..n)
+            .map(|v| {
+                (0..self.k[v])
+                    .map(|a| rhs[(self.offset[v] + a, 0)] * self.basis[v][a])
+                    .sum()
+            })
+            .collect())
+    }
+}
+
+/// Largest damping tried before the Newton system is declared indefinite.
+const MAX_DAMPING: f64 = 1e8;
+/// Smallest damping: below it μ L is lost in round-off against H.
+const MIN_DAMPING: f64 = 1e-12;
+
+/// Damped Newton steps on the area until converged, out of iterations, or the line search fails.
+fn newton_phase(run: &mut Run<'_>) -> Result<Option<StopReason>, MinimalError> {
+    if run.converged() || run.iterations() >= run.settings.max_iterations {
+        return Ok(None);
+    }
+    let t0 = Instant::now();
+    let problem = run.problem;
+    let mesh = &problem.mesh;
+    let mut sys = NewtonSystem::new(problem)?;
+    let mut mu = run.settings.initial_damping.max(MIN_DAMPING);
+    let mut stop = None;
+    while !run.converged() && run.iterations() < run.settings.max_iterations {
+        let iteration = run.iterations() + 1;
+        sys.linearise(mesh, &run.m, iteration)?;
+        while !sys.factor(mu)? {
+            mu *= 10.0;
+            if mu > MAX_DAMPING {
+                run.newton_seconds += t0.elapsed().as_secs_f64();
+                return Err(MinimalError::Indefinite { iteration, mu });
+            }
+        }
+        let g = geometry::area_gradient(mesh, &run.m);
+        let delta = sys.solve(&g)?;
+        let slope: f64 = g
+            .as_slice()
+            .iter()
+            .zip(delta.as_slice())
+            .map(|(a, b)| a.dot(*b))
+            .sum();
+        // Below this predicted decrease the area change is not resolvable in floating point;
+        // the gradient norm is the merit function there.
+        let resolvable = -slope > 1e3 * f64::EPSILON * run.area;
+        let mut t = 1.0;
+        let mut accepted = None;
+        for _ in 0..40 {
+            let trial: Positions = run
+                .m
+                .as_slice()
+                .iter()
+                .zip(delta.as_slice())
+                .map(|(x, d)| *x + t * *d)
+                .collect();
+            let ok_shape =
+                geometry::degenerate_faces(mesh, &trial, run.settings.degenerate_tolerance)
+                    .is_empty();
+            if ok_shape {
+                let area = geometry::total_area(mesh, &trial);
+                let good = if resolvable {
+                    area <= run.area + 1e-4 * t * slope // Armijo
+                } else {
+                    let gt = geometry::area_gradient(mesh, &trial);
+                    free_gradient_norm(&problem.conditions, &gt) < run.gradient_norm
+                };
+                if good {
+                    accepted = Some(trial);
+                    break;
+                }
+            }
+            t *= 0.5;
+        }
+        let Some(trial) = accepted else {
+            stop = Some(StopReason::LineSearchFailed);
+            break;
+        };
+        run.accept(trial, Phase::Newton, None, Some(mu))?;
+        mu = if t == 1.0 {
+            (mu * 0.1).max(MIN_DAMPING)
+        } else {
+            mu * 4.0
+        };
+    }
+    run.newton_seconds += t0.elapsed().as_secs_f64();
+    Ok(stop)
+}
+
+/// Solves a discrete minimal surface problem (Polthier Definition 47): Pinkall–Polthier steps
+/// (Algorithm 55) while they make progress, then damped Newton steps on the area with its exact
+/// Hessian, until the free area-gradient norm is ≤ `tolerance` × its initial value.
+///
+/// The Pinkall–Polthier phase ends when the gradient ratio is below `switch_ratio` or after
+/// `stall_steps` consecutive steps that reduce it by less than the factor `stall_factor`. With
+/// `settings.newton == false` this is [`pinkall_polthier`](super::pinkall_polthier). Each history
+/// record names its phase. A run that does not converge returns `converged: false` and the
+/// achieved ratio; it is not an error.
+///
+/// # Errors
+/// As [`pinkall_polthier`](super::pinkall_polthier), and [`MinimalError::Indefinite`] if the
+/// damped Newton system cannot be made positive definite.
+pub fn solve_minimal(
+    problem: &MinimalProblem,
+    settings: &MinimalSettings,
+) -> Result<MinimalResult, MinimalError> {
+    let mut run = Run::start(problem, settings)?;
+    let mut slow = 0;
+    run.pinkall_polthier_phase(|h| {
+        if !settings.newton {
+            return false;
+        }
+        let last = &h[h.len() - 1];
+        if h.len() >= 2
+            && last.gradient_ratio > settings.stall_factor * h[h.len() - 2].gradient_ratio
+        {
+            slow += 1;
+        } else {
+            slow = 0;
+        }
+        last.gradient_ratio <= settings.switch_ratio || slow >= settings.stall_steps
+    })?;
+    let stop = if settings.newton {
+        newton_phase(&mut run)?
+    } else {
+        None
+    };
+    Ok(run.finish(stop))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+    use crate::test_util;
+
+    /// The area Hessian against central differences of the area gradient (eq. (3.3)).
+    fn check_hessian(name: &str, mesh: &SurfaceMesh, pos: &Positions) {
+        let h = area_hessian(mesh, pos).unwrap();
+        let eps = 1e-6;
+        let scale = geometry::mesh_size(mesh, pos);
+        let mut worst = (0.0f64, 0, 0);
+        for v in mesh.vertices() {
+            for axis in 0..3 {
+                let mut d = VertexData::filled(mesh.n_vertices(), DVec3::ZERO);
+                d[v][axis] = 1.0;
+                let hd = h.apply(&d);
+                let (mut up, mut down) = (pos.clone(), pos.clone());
+                up[v][axis] += eps * scale;
+                down[v][axis] -= eps * scale;
+                let (gu, gd) = (
+                    geometry::area_gradient(mesh, &up),
+                    geometry::area_gradient(mesh, &down),
+                );
+                for u in mesh.vertices() {
+                    let fd = (gu[u] - gd[u]) / (2.0 * eps * scale);
+                    let err = (fd - hd[u]).length();
+                    if err > worst.0 {
+                        worst = (err, v.idx(), u.idx());
+                    }
+                }
+            }
+        }
+        assert!(
+            worst.0 < 1e-6,
+            "{name}: Hessian column of vertex {} differs from finite differences by {} at vertex {}",
+            worst.1,
+            worst.0,
+            worst.2
+        );
+        // Symmetry of the stored blocks.
+        for v in mesh.vertices() {
+            for u in mesh.vertex_neighbors(v) {
+                let (a, b) = (h.block(u, v).unwrap(), h.block(v, u).unwrap());
+                assert!(
+                    (a - b.transpose()).abs_diff_eq(DMat3::ZERO, 1e-12),
+                    "{name}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn area_hessian_matches_finite_differences_of_the_gradient() {
+        let (t, tp) = test_util::tetrahedron();
+        check_hessian("tetrahedron", &t, &tp);
+        let (g, gp) = test_util::grid(4, 3, 0.3, 0.3, 5);
+        check_hessian("lifted grid", &g, &gp);
+        let (o, op) = test_util::torus(6, 5, 0.1, 3);
+        check_hessian("torus", &o, &op);
+        let c = shapes::cylinder(&shapes::Cylinder {
+            m: 6,
+            n: 2,
+            ..Default::default()
+        })
+        .unwrap();
+        check_hessian("cylinder", &c.mesh, &c.positions);
+    }
+
+    #[test]
+    fn hessian_of_a_planar_mesh_has_no_in_plane_out_of_plane_coupling() {
+        // Area is even in z about a plane, so ∂²A/∂x∂z = ∂²A/∂y∂z = 0 there.
+        let (g, gp) = test_util::grid(4, 4, 0.3, 0.0, 2);
+        let h = area_hessian(&g, &gp).unwrap();
+        for v in g.vertices() {
+            for u in g.vertex_neighbors(v) {
+                let b = h.block(u, v).unwrap();
+                for (r, c) in [(0, 2), (1, 2), (2, 0), (2, 1)] {
+                    assert!(b.col(c)[r].abs() < 1e-14);
+                }
+            }
+        }
+        let far = h.block(crate::mesh::VertexId(0), crate::mesh::VertexId(24));
+        assert!(far.is_none());
+    }
+
+    #[test]
+    fn degenerate_hessian_is_an_error() {
+        let (g, mut gp) = test_util::grid(2, 2, 0.0, 0.0, 1);
+        let [a, b, _] = g.face_vertices(crate::mesh::FaceId(0));
+        gp[a] = gp[b];
+        assert!(matches!(
+            area_hessian(&g, &gp),
+            Err(MinimalError::Fem(
+                crate::fem::FemError::DegenerateFace { .. }
+            ))
+        ));
+    }
+}

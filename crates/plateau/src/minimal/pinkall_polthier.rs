@@ -1,0 +1,608 @@
+//! The Pinkall–Polthier iteration, Algorithm 55 of Polthier §3.5: a sequence of discrete harmonic
+//! maps $F_i: M_i \to M_{i+1}$, each minimising the Dirichlet energy on the metric of $M_i$ under
+//! the boundary conditions of Definition 47 (fixed, sliding on a straight line, moving in a
+//! mirror plane).
+//!
+//! Every step is monitored: the area, the Dirichlet energy $E_D(F_i)$, the conformal energy
+//! $E_C(F_i) = E_D(F_i) - \operatorname{area}(M_{i+1}) \ge 0$ (Definition 53, Corollary 54), the
+//! area gradient restricted to the free degrees of freedom (Corollary 48), the step size and the
+//! smallest angle. The monotonicity of Proposition 56,
+//! $\operatorname{area}M_i = E_D(\mathrm{id}_{M_i}) \ge E_D(F_i) \ge \operatorname{area}M_{i+1}$,
+//! is checked and every violation is recorded in the result; a triangle that degenerates stops
+//! the iteration with an error naming it.
+//!
+//! One [`P1HarmonicSolver`] serves all steps: the stiffness pattern and the symbolic
+//! factorisation are computed once, each step refills the cotangents of $M_i$ and refactors
+//! numerically.
+
+use std::time::Instant;
+
+use super::mean_curvature::check_positions;
+use super::MinimalError;
+use crate::geometry::{self, DVec3, Positions};
+use crate::harmonic::P1HarmonicSolver;
+use crate::linalg::Condition;
+use crate::mesh::{SurfaceMesh, VertexData};
+
+/// A boundary value problem for discrete minimal surfaces (Polthier Definition 47): a mesh, an
+/// initial surface $M_0$ and one [`Condition`] per vertex.
+///
+/// Interior vertices are normally [`Condition::Free`]; boundary vertices are
+/// [`Condition::Fixed`], [`Condition::OnLine`] (a straight boundary arc) or
+/// [`Condition::InPlane`] (a planar boundary arc: a free boundary on a mirror plane). A `Free`
+/// boundary vertex gets the natural condition of the area functional.
+#[derive(Clone, Debug)]
+pub struct MinimalProblem {
+    /// Connectivity.
+    pub mesh: SurfaceMesh,
+    /// The initial surface M₀. Constrained vertices are projected onto their line, plane or fixed
+    /// value before the first step.
+    pub initial: Positions,
+    /// One condition per vertex, indexed by vertex.
+    pub conditions: Vec<Condition>,
+}
+
+impl MinimalProblem {
+    /// A problem with the given conditions, validated.
+    ///
+    /// # Errors
+    /// [`MinimalError::DimensionMismatch`] for arrays of the wrong length,
+    /// [`MinimalError::NonFinite`] for a non-finite position, [`MinimalError::UnreferencedVertex`]
+    /// for an unreferenced vertex that is not fixed, and [`MinimalError::Solve`] for a condition
+    /// with a non-finite entry or a zero direction or normal.
+    pub fn new(
+        mesh: SurfaceMesh,
+        initial: Positions,
+        conditions: Vec<Condition>,
+    ) -> Result<Self, MinimalError> {
+        let p = MinimalProblem {
+            mesh,
+            initial,
+            conditions,
+        };
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The Plateau problem spanned by the boundary of `initial`: every boundary vertex fixed at
+    /// its initial position, every other vertex free.
+    ///
+    /// # Errors
+    /// As [`MinimalProblem::new`].
+    pub fn fixed_boundary(mesh: SurfaceMesh, initial: Positions) -> Result<Self, MinimalError> {
+        check_positions(&mesh, &initial)?;
+        let conditions = mesh
+            .vertices()
+            .map(|v| {
+                if mesh.is_boundary_vertex(v) || mesh.is_unreferenced(v) {
+                    Condition::Fixed(initial[v])
+                } else {
+                    Condition::Free
+                }
+            })
+            .collect();
+        Self::new(mesh, initial, conditions)
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), MinimalError> {
+        check_positions(&self.mesh, &self.initial)?;
+        if self.conditions.len() != self.mesh.n_vertices() {
+            return Err(MinimalError::DimensionMismatch {
+                what: "conditions",
+                expected: self.mesh.n_vertices(),
+                got: self.conditions.len(),
+            });
+        }
+        for (v, c) in self.mesh.vertices().zip(&self.conditions) {
+            let bad = |reason| {
+                Err(MinimalError::Solve(
+                    crate::linalg::SolveError::InvalidCondition {
+                        vertex: v.idx(),
+                        reason,
+                    },
+                ))
+            };
+            match *c {
+                Condition::Free => {}
+                Condition::Fixed(p) if !p.is_finite() => return bad("non-finite fixed value"),
+                Condition::Fixed(_) => continue,
+                Condition::OnLine { point, direction } => {
+                    if !(point.is_finite() && direction.is_finite()) {
+                        return bad("non-finite line");
+                    }
+                    if direction.length_squared() == 0.0 {
+                        return bad("zero line direction");
+                    }
+                }
+                Condition::InPlane { point, normal } => {
+                    if !(point.is_finite() && normal.is_finite()) {
+                        return bad("non-finite plane");
+                    }
+                    if normal.length_squared() == 0.0 {
+                        return bad("zero plane normal");
+                    }
+                }
+            }
+            if self.mesh.is_unreferenced(v) {
+                return Err(MinimalError::UnreferencedVertex { vertex: v });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Orthonormal basis of the admissible directions of a vertex: k = 3 (free), 2 (plane), 1
+/// (line) or 0 (fixed) vectors.
+pub(crate) fn tangent_basis(c: &Condition) -> (usize, [DVec3; 3]) {
+    match *c {
+        Condition::Free => (3, [DVec3::X, DVec3::Y, DVec3::Z]),
+        Condition::Fixed(_) => (0, [DVec3::ZERO; 3]),
+        Condition::OnLine { direction, .. } => {
+            (1, [direction.normalize(), DVec3::ZERO, DVec3::ZERO])
+        }
+        Condition::InPlane { normal, .. } => {
+            let n = normal.normalize();
+            let a = n.any_orthonormal_vector();
+            (2, [a, n.cross(a), DVec3::ZERO])
+        }
+    }
+}
+
+/// The closest admissible position to `p` under condition `c`.
+pub(crate) fn project(c: &Condition, p: DVec3) -> DVec3 {
+    match *c {
+        Condition::Free => p,
+        Condition::Fixed(q) => q,
+        Condition::OnLine { point, direction } => {
+            let d = direction.normalize();
+            point + (p - point).dot(d) * d
+        }
+        Condition::InPlane { point, normal } => {
+            let n = normal.normalize();
+            p - (p - point).dot(n) * n
+        }
+    }
+}
+
+/// The norm of a vector's component along the admissible directions of `c`.
+fn free_component_norm(c: &Condition, g: DVec3) -> f64 {
+    match *c {
+        Condition::Free => g.length(),
+        Condition::Fixed(_) => 0.0,
+        Condition::OnLine { direction, .. } => g.dot(direction.normalize()).abs(),
+        Condition::InPlane { normal, .. } => {
+            let n = normal.normalize();
+            (g - g.dot(n) * n).length()
+        }
+    }
+}
+
+/// The convergence measure of Corollary 48: $\max_v |P_v \nabla_v\operatorname{area}|$ with
+/// $P_v$ the projection onto the admissible directions of vertex v (identity for `Free`, the line
+/// direction for `OnLine`, the plane for `InPlane`, zero for `Fixed`).
+///
+/// # Panics
+/// If `conditions` and `gradient` differ in length.
+#[track_caller]
+pub fn free_gradient_norm(conditions: &[Condition], gradient: &VertexData<DVec3>) -> f64 {
+    assert_eq!(conditions.len(), gradient.len(), "one condition per vertex");
+    conditions
+        .iter()
+        .zip(gradient.as_slice())
+        .map(|(c, g)| free_component_norm(c, *g))
+        .fold(0.0, f64::max)
+}
+
+/// Settings of [`pinkall_polthier`] and [`solve_minimal`](super::solve_minimal).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MinimalSettings {
+    /// Largest number of iterations, both phases together.
+    pub max_iterations: usize,
+    /// Converged when the free area-gradient norm is ≤ `tolerance` × its initial value.
+    pub tolerance: f64,
+    /// Already converged (zero iterations) when the initial free gradient norm is ≤
+    /// `absolute_tolerance` × the mean edge length.
+    pub absolute_tolerance: f64,
+    /// A face with 2·area/ℓ_max² ≤ this value counts as degenerate (about the sine of its
+    /// smallest angle; see [`degenerate_faces`](crate::geometry::degenerate_faces)).
+    pub degenerate_tolerance: f64,
+    /// Whether [`solve_minimal`](super::solve_minimal) finishes with Newton's method.
+    pub newton: bool,
+    /// Switch to Newton once the gradient ratio is below this value.
+    pub switch_ratio: f64,
+    /// Switch to Newton after `stall_steps` consecutive Pinkall–Polthier steps that reduce the
+    /// gradient ratio by less than this factor (ratio_{i+1} > stall_factor · ratio_i).
+    pub stall_factor: f64,
+    /// See `stall_factor`.
+    pub stall_steps: usize,
+    /// Initial Levenberg–Marquardt damping μ of the Newton phase.
+    pub initial_damping: f64,
+}
+
+impl Default for MinimalSettings {
+    fn default() -> Self {
+        MinimalSettings {
+            max_iterations: 1000,
+            tolerance: 1e-10,
+            absolute_tolerance: 1e-12,
+            degenerate_tolerance: 1e-10,
+            newton: true,
+            switch_ratio: 1e-3,
+            stall_factor: 0.9,
+            stall_steps: 5,
+            initial_damping: 1e-2,
+        }
+    }
+}
+
+impl MinimalSettings {
+    pub(crate) fn validate(&self) -> Result<(), MinimalError> {
+        let positive = |name, value: f64| {
+            if value.is_finite() && value >= 0.0 {
+                Ok(())
+            } else {
+                Err(MinimalError::InvalidSetting {
+                    name,
+                    value,
+                    reason: "must be finite and non-negative",
+                })
+            }
+        };
+        positive("tolerance", self.tolerance)?;
+        positive("absolute_tolerance", self.absolute_tolerance)?;
+        positive("degenerate_tolerance", self.degenerate_tolerance)?;
+        positive("switch_ratio", self.switch_ratio)?;
+        positive("stall_factor", self.stall_factor)?;
+        positive("initial_damping", self.initial_damping)?;
+        Ok(())
+    }
+}
+
+/// Which method produced an iterate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// A Pinkall–Polthier step (Algorithm 55).
+    PinkallPolthier,
+    /// A damped Newton step on the area functional.
+    Newton,
+}
+
+/// The monitors of one iteration $M_i \to M_{i+1}$.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IterationRecord {
+    /// Iteration number i + 1 (the index of the new surface).
+    pub iteration: usize,
+    /// Which method made the step.
+    pub phase: Phase,
+    /// area(M_{i+1}).
+    pub area: f64,
+    /// $E_D(F_i)$ on the metric of $M_i$ (Pinkall–Polthier steps only).
+    pub dirichlet_energy: Option<f64>,
+    /// $E_C(F_i) = E_D(F_i) - \operatorname{area}(M_{i+1})$ (Definition 53; Pinkall–Polthier steps only).
+    pub conformal_energy: Option<f64>,
+    /// Free area-gradient norm of M_{i+1} ([`free_gradient_norm`]).
+    pub gradient_norm: f64,
+    /// `gradient_norm` divided by the initial one.
+    pub gradient_ratio: f64,
+    /// Largest vertex displacement $\max_v|M_{i+1}(v) - M_i(v)|$.
+    pub step: f64,
+    /// Smallest triangle angle of M_{i+1}, radians.
+    pub min_angle: f64,
+    /// Levenberg–Marquardt damping μ used (Newton steps only).
+    pub damping: Option<f64>,
+}
+
+/// A violation of Proposition 56: the area grew from one iterate to the next by more than
+/// round-off (64 ε · area).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AreaIncrease {
+    /// The iteration i + 1 whose surface has the larger area.
+    pub iteration: usize,
+    /// area(M_i).
+    pub before: f64,
+    /// area(M_{i+1}).
+    pub after: f64,
+}
+
+/// One discrete harmonic map $F_i: M_i \to M_{i+1}$ (the input of Algorithm 61).
+#[derive(Clone, Debug)]
+pub struct HarmonicStep {
+    /// The domain $M_i$, whose metric defines the harmonic map.
+    pub domain: Positions,
+    /// The image $M_{i+1} = F_i(M_i)$, the values of the map at the vertices.
+    pub image: Positions,
+    /// $E_D(F_i) = \tfrac12\sum_c F_c^\top L(M_i) F_c$ (Polthier eq. (2.3)).
+    pub dirichlet_energy: f64,
+}
+
+/// Why a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StopReason {
+    /// The initial surface already met the absolute tolerance: no iteration was done.
+    AlreadyConverged,
+    /// The gradient ratio reached the tolerance.
+    Converged,
+    /// The iteration limit was reached first.
+    MaxIterations,
+    /// Newton's line search found no decrease of area or gradient (round-off floor).
+    LineSearchFailed,
+}
+
+/// The outcome of a minimal-surface computation.
+#[derive(Clone, Debug)]
+pub struct MinimalResult {
+    /// The final surface.
+    pub positions: Positions,
+    /// Whether the tolerance was met.
+    pub converged: bool,
+    /// Why the run ended.
+    pub stop: StopReason,
+    /// Iterations done (both phases).
+    pub iterations: usize,
+    /// One record per iteration.
+    pub history: Vec<IterationRecord>,
+    /// Free area-gradient norm of the (projected) initial surface.
+    pub initial_gradient_norm: f64,
+    /// Free area-gradient norm of the final surface.
+    pub final_gradient_norm: f64,
+    /// `final_gradient_norm / initial_gradient_norm` (0 when the initial norm is 0).
+    pub gradient_ratio: f64,
+    /// Area of the (projected) initial surface.
+    pub initial_area: f64,
+    /// Area of the final surface.
+    pub final_area: f64,
+    /// Violations of Proposition 56 among the Pinkall–Polthier steps.
+    pub area_increases: Vec<AreaIncrease>,
+    /// Wall time of the Pinkall–Polthier phase, seconds.
+    pub pinkall_polthier_seconds: f64,
+    /// Wall time of the Newton phase, seconds.
+    pub newton_seconds: f64,
+    /// The last Pinkall–Polthier harmonic map $F_i: M_i \to M_{i+1}$, if any step was made.
+    pub last_harmonic_map: Option<HarmonicStep>,
+}
+
+/// The Pinkall–Polthier step $M_i \mapsto M_{i+1} = F_i(M_i)$ on a fixed connectivity, keeping one
+/// [`P1HarmonicSolver`] (pattern and symbolic factorisation) for all steps.
+#[derive(Debug)]
+pub struct PinkallPolthier {
+    solver: P1HarmonicSolver,
+}
+
+impl PinkallPolthier {
+    /// Analyses the mesh under the per-vertex conditions.
+    ///
+    /// # Errors
+    /// [`MinimalError::Harmonic`] for conditions of the wrong length or with a zero direction.
+    pub fn new(mesh: &SurfaceMesh, conditions: &[Condition]) -> Result<Self, MinimalError> {
+        Ok(PinkallPolthier {
+            solver: P1HarmonicSolver::new(mesh, conditions, 3)?,
+        })
+    }
+
+    /// One step of Algorithm 55: the discrete harmonic map $F_i$ on the metric of `m_i` with the
+    /// boundary conditions, $\min_F E_D(F: M_i \to \mathbb R^3)$.
+    ///
+    /// # Errors
+    /// [`MinimalError::Harmonic`] for a degenerate face of `m_i` or a failed solve.
+    pub fn step(
+        &mut self,
+        mesh: &SurfaceMesh,
+        m_i: &Positions,
+    ) -> Result<HarmonicStep, MinimalError> {
+        let f_i = self.solver.solve(mesh, m_i)?;
+        Ok(HarmonicStep {
+            domain: m_i.clone(),
+            image: f_i.values,
+            dirichlet_energy: f_i.energy,
+        })
+    }
+}
+
+/// The state of a run shared by the two phases.
+pub(crate) struct Run<'a> {
+    pub(crate) problem: &'a MinimalProblem,
+    pub(crate) settings: &'a MinimalSettings,
+    pub(crate) m: Positions,
+    pub(crate) area: f64,
+    pub(crate) gradient_norm: f64,
+    pub(crate) initial_gradient_norm: f64,
+    pub(crate) initial_area: f64,
+    pub(crate) history: Vec<IterationRecord>,
+    pub(crate) area_increases: Vec<AreaIncrease>,
+    pub(crate) last_map: Option<HarmonicStep>,
+    pub(crate) pp_seconds: f64,
+    pub(crate) newton_seconds: f64,
+    pub(crate) already_converged: bool,
+}
+
+impl<'a> Run<'a> {
+    pub(crate) fn start(
+        problem: &'a MinimalProblem,
+        settings: &'a MinimalSettings,
+    ) -> Result<Self, MinimalError> {
+        problem.validate()?;
+        settings.validate()?;
+        let mesh = &problem.mesh;
+        let m: Positions = mesh
+            .vertices()
+            .map(|v| project(&problem.conditions[v.idx()], problem.initial[v]))
+            .collect();
+        check_degenerate(mesh, &m, settings.degenerate_tolerance, 0)?;
+        let g = geometry::area_gradient(mesh, &m);
+        let gn = free_gradient_norm(&problem.conditions, &g);
+        let lengths = geometry::edge_lengths(mesh, &m);
+        let mean_edge = lengths.as_slice().iter().sum::<f64>() / lengths.len().max(1) as f64;
+        let area = geometry::total_area(mesh, &m);
+        Ok(Run {
+            problem,
+            settings,
+            m,
+            area,
+            gradient_norm: gn,
+            initial_gradient_norm: gn,
+            initial_area: area,
+            history: Vec::new(),
+            area_increases: Vec::new(),
+            last_map: None,
+            pp_seconds: 0.0,
+            newton_seconds: 0.0,
+            already_converged: gn <= settings.absolute_tolerance * mean_edge,
+        })
+    }
+
+    pub(crate) fn ratio(&self) -> f64 {
+        if self.initial_gradient_norm > 0.0 {
+            self.gradient_norm / self.initial_gradient_norm
+        } else {
+            0.0
+        }
+    }
+
+    pub(crate) fn converged(&self) -> bool {
+        self.already_converged || self.ratio() <= self.settings.tolerance
+    }
+
+    pub(crate) fn iterations(&self) -> usize {
+        self.history.len()
+    }
+
+    /// Accepts `m_next` as the next iterate and records its monitors.
+    pub(crate) fn accept(
+        &mut self,
+        m_next: Positions,
+        phase: Phase,
+        dirichlet_energy: Option<f64>,
+        damping: Option<f64>,
+    ) -> Result<(), MinimalError> {
+        let mesh = &self.problem.mesh;
+        let iteration = self.iterations() + 1;
+        check_degenerate(mesh, &m_next, self.settings.degenerate_tolerance, iteration)?;
+        let area = geometry::total_area(mesh, &m_next);
+        if area > self.area + 64.0 * f64::EPSILON * self.area {
+            self.area_increases.push(AreaIncrease {
+                iteration,
+                before: self.area,
+                after: area,
+            });
+        }
+        let step = self
+            .m
+            .as_slice()
+            .iter()
+            .zip(m_next.as_slice())
+            .map(|(a, b)| (*b - *a).length())
+            .fold(0.0, f64::max);
+        self.gradient_norm = free_gradient_norm(
+            &self.problem.conditions,
+            &geometry::area_gradient(mesh, &m_next),
+        );
+        self.area = area;
+        self.m = m_next;
+        let ratio = self.ratio();
+        self.history.push(IterationRecord {
+            iteration,
+            phase,
+            area,
+            dirichlet_energy,
+            conformal_energy: dirichlet_energy.map(|e| e - area), // Def. 53, eq. (3.12)
+            gradient_norm: self.gradient_norm,
+            gradient_ratio: ratio,
+            step,
+            min_angle: geometry::min_angle(mesh, &self.m).unwrap_or(0.0),
+            damping,
+        });
+        Ok(())
+    }
+
+    /// Pinkall–Polthier steps until converged, out of iterations, or `switch` says stop.
+    pub(crate) fn pinkall_polthier_phase(
+        &mut self,
+        mut switch: impl FnMut(&[IterationRecord]) -> bool,
+    ) -> Result<(), MinimalError> {
+        if self.converged() || self.iterations() >= self.settings.max_iterations {
+            return Ok(());
+        }
+        let t = Instant::now();
+        let mesh = &self.problem.mesh;
+        let mut pp = PinkallPolthier::new(mesh, &self.problem.conditions)?;
+        while !self.converged() && self.iterations() < self.settings.max_iterations {
+            let f_i = pp.step(mesh, &self.m)?;
+            let (image, energy) = (f_i.image.clone(), f_i.dirichlet_energy);
+            self.last_map = Some(f_i);
+            self.accept(image, Phase::PinkallPolthier, Some(energy), None)?;
+            if switch(&self.history) {
+                break;
+            }
+        }
+        self.pp_seconds += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    pub(crate) fn finish(self, stop: Option<StopReason>) -> MinimalResult {
+        let stop = if self.already_converged {
+            StopReason::AlreadyConverged
+        } else if self.converged() {
+            StopReason::Converged
+        } else {
+            stop.unwrap_or(StopReason::MaxIterations)
+        };
+        MinimalResult {
+            converged: matches!(stop, StopReason::Converged | StopReason::AlreadyConverged),
+            stop,
+            iterations: self.history.len(),
+            gradient_ratio: self.ratio(),
+            history: self.history,
+            initial_gradient_norm: self.initial_gradient_norm,
+            final_gradient_norm: self.gradient_norm,
+            initial_area: self.initial_area,
+            final_area: self.area,
+            area_increases: self.area_increases,
+            pinkall_polthier_seconds: self.pp_seconds,
+            newton_seconds: self.newton_seconds,
+            last_harmonic_map: self.last_map,
+            positions: self.m,
+        }
+    }
+}
+
+pub(crate) fn check_degenerate(
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+    tol: f64,
+    iteration: usize,
+) -> Result<(), MinimalError> {
+    if let Some(&face) = geometry::degenerate_faces(mesh, pos, tol).first() {
+        let [p, q, r] = mesh.face_vertices(face).map(|v| pos[v]);
+        let lmax = (q - p)
+            .length_squared()
+            .max((r - q).length_squared())
+            .max((p - r).length_squared());
+        return Err(MinimalError::Degenerate {
+            face,
+            iteration,
+            ratio: (q - p).cross(r - p).length() / lmax,
+        });
+    }
+    Ok(())
+}
+
+/// Algorithm 55 alone: Pinkall–Polthier steps $M_{i+1} = F_i(M_i)$ until the free area-gradient
+/// norm is ≤ `tolerance` × its initial value or `max_iterations` steps are done.
+///
+/// A run that does not converge returns `converged: false` with the achieved ratio; it is not an
+/// error.
+///
+/// # Errors
+/// Invalid problem or settings ([`MinimalError::DimensionMismatch`], [`MinimalError::NonFinite`],
+/// [`MinimalError::UnreferencedVertex`], [`MinimalError::InvalidSetting`],
+/// [`MinimalError::Solve`]); [`MinimalError::Degenerate`] when a triangle of an iterate (or of the
+/// initial surface) degenerates; [`MinimalError::Harmonic`] if a harmonic solve fails.
+pub fn pinkall_polthier(
+    problem: &MinimalProblem,
+    settings: &MinimalSettings,
+) -> Result<MinimalResult, MinimalError> {
+    let mut run = Run::start(problem, settings)?;
+    run.pinkall_polthier_phase(|_| false)?;
+    Ok(run.finish(None))
+}
