@@ -1,0 +1,409 @@
+//! Discrete minimal surfaces end to end: fixed points (Polthier Theorems 63 and 66, Corollary
+//! 52), planar meshes, the monotonicity of Proposition 56 and Corollary 54, the catenoid problem
+//! of Algorithm 55 under refinement, a free boundary on a mirror plane (Definition 47), and the
+//! non-converged and error paths.
+
+use plateau::geometry::{self, DVec3, Positions};
+use plateau::linalg::Condition;
+use plateau::mesh::VertexId;
+use plateau::minimal::{
+    self, pinkall_polthier, solve_minimal, MinimalError, MinimalProblem, MinimalSettings, Phase,
+    PinkallPolthier, StopReason,
+};
+use plateau::shapes::{self, Cylinder, Shape};
+use std::f64::consts::PI;
+
+/// The larger root a of a·cosh(h/a) = 1 (the stable catenoid through unit circles at z = ±h).
+fn catenoid_waist(h: f64) -> f64 {
+    let f = |a: f64| a * (h / a).cosh() - 1.0;
+    let (mut lo, mut hi) = (0.5, 1.0); // f(lo) < 0 < f(hi) for h = 0.5
+    assert!(f(lo) < 0.0 && f(hi) > 0.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Area of the smooth catenoid x = a cosh(z/a) for |z| ≤ h: π a (2h + a sinh(2h/a)).
+fn catenoid_area(h: f64) -> f64 {
+    let a = catenoid_waist(h);
+    PI * a * (2.0 * h + a * (2.0 * h / a).sinh())
+}
+
+fn cylinder(m: usize, n: usize, z0: f64, z1: f64) -> Shape {
+    shapes::cylinder(&Cylinder {
+        m,
+        n,
+        z0,
+        z1,
+        ..Default::default()
+    })
+    .unwrap()
+}
+
+/// The catenoid problem: the cylinder between unit circles at z = ±½, boundary fixed.
+fn catenoid_problem(m: usize, n: usize) -> MinimalProblem {
+    let s = cylinder(m, n, -0.5, 0.5);
+    MinimalProblem::fixed_boundary(s.mesh, s.positions).unwrap()
+}
+
+fn max_displacement(a: &Positions, b: &Positions) -> f64 {
+    a.as_slice()
+        .iter()
+        .zip(b.as_slice())
+        .map(|(x, y)| (*x - *y).length())
+        .fold(0.0, f64::max)
+}
+
+fn mean_edge(s: &MinimalProblem) -> f64 {
+    let l = geometry::edge_lengths(&s.mesh, &s.initial);
+    l.as_slice().iter().sum::<f64>() / l.len() as f64
+}
+
+#[test]
+fn discrete_catenoid_and_helicoid_are_fixed_points() {
+    let mut cases = Vec::new();
+    for diagonals in [shapes::Diagonals::Right, shapes::Diagonals::Random] {
+        let c = shapes::discrete_catenoid(&shapes::DiscreteCatenoid {
+            diagonals,
+            seed: 7,
+            ..Default::default()
+        })
+        .unwrap();
+        cases.push(("catenoid", c));
+    }
+    cases.push((
+        "corollary 64 catenoid",
+        shapes::discrete_catenoid(&shapes::DiscreteCatenoid::corollary64(16, -1.0, 8).unwrap())
+            .unwrap(),
+    ));
+    cases.push((
+        "helicoid",
+        shapes::discrete_helicoid(&Default::default()).unwrap(),
+    ));
+    for (name, s) in cases {
+        let p = MinimalProblem::fixed_boundary(s.mesh, s.positions).unwrap();
+        let scale = mean_edge(&p);
+        let r = solve_minimal(&p, &MinimalSettings::default()).unwrap();
+        assert!(r.converged, "{name}");
+        assert_eq!(r.stop, StopReason::AlreadyConverged, "{name}");
+        assert_eq!(r.iterations, 0, "{name}");
+        assert!(r.initial_gradient_norm <= 1e-12 * scale, "{name}");
+        assert_eq!(r.positions.as_slice(), p.initial.as_slice(), "{name}");
+        // One Pinkall–Polthier step: the harmonic map of a minimal surface is the identity (Cor. 52).
+        let mut pp = PinkallPolthier::new(&p.mesh, &p.conditions).unwrap();
+        let f = pp.step(&p.mesh, &p.initial).unwrap();
+        let moved = max_displacement(&f.image, &p.initial) / scale;
+        assert!(
+            moved < 1e-10,
+            "{name}: one step moved a vertex by {moved:e} edge lengths"
+        );
+        // E_D(id) = area (Lemma 51).
+        let area = geometry::total_area(&p.mesh, &p.initial);
+        assert!((f.dirichlet_energy - area).abs() < 1e-12 * area, "{name}");
+    }
+}
+
+#[test]
+fn planar_meshes_stay_planar_and_converge() {
+    let s = shapes::grid(&shapes::Grid {
+        nx: 8,
+        ny: 6,
+        diagonals: shapes::Diagonals::Random,
+        seed: 3,
+        ..Default::default()
+    })
+    .unwrap();
+    // Jitter the interior in the plane: a planar mesh is discrete minimal (its area is constant
+    // under in-plane motions of interior vertices).
+    let mut pos = s.positions.clone();
+    for v in s.mesh.vertices().filter(|&v| !s.mesh.is_boundary_vertex(v)) {
+        let k = v.idx() as f64;
+        pos[v] += DVec3::new(0.02 * (3.1 * k).sin(), 0.02 * (1.7 * k).cos(), 0.0);
+    }
+    let p = MinimalProblem::fixed_boundary(s.mesh.clone(), pos.clone()).unwrap();
+    let r = solve_minimal(&p, &MinimalSettings::default()).unwrap();
+    assert!(r.converged && r.iterations == 0);
+    // Forced steps (no tolerance can be met below round-off): z stays 0.
+    let forced = MinimalSettings {
+        max_iterations: 3,
+        tolerance: 0.0,
+        absolute_tolerance: 0.0,
+        ..Default::default()
+    };
+    let r = pinkall_polthier(&p, &forced).unwrap();
+    assert_eq!(r.iterations, 3);
+    assert!(r.positions.as_slice().iter().all(|x| x.z.abs() <= 1e-14));
+    let area = geometry::total_area(&p.mesh, &pos);
+    assert!((r.final_area - area).abs() < 1e-13);
+    // Lifted interior, planar boundary: converges to the plane.
+    let mut lifted = pos.clone();
+    for v in s.mesh.vertices().filter(|&v| !s.mesh.is_boundary_vertex(v)) {
+        let q = lifted[v];
+        lifted[v].z = 0.3 * (PI * q.x).sin() * (PI * q.y).sin();
+    }
+    let p = MinimalProblem::fixed_boundary(s.mesh, lifted).unwrap();
+    let r = solve_minimal(&p, &MinimalSettings::default()).unwrap();
+    assert!(r.converged, "ratio {}", r.gradient_ratio);
+    assert!(r.gradient_ratio <= 1e-10);
+    let zmax = r
+        .positions
+        .as_slice()
+        .iter()
+        .map(|x| x.z.abs())
+        .fold(0.0, f64::max);
+    assert!(zmax < 1e-10, "z = {zmax:e}");
+    assert!((r.final_area - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn pinkall_polthier_area_is_monotone_and_conformal_energy_nonnegative() {
+    let p = catenoid_problem(24, 6);
+    let settings = MinimalSettings {
+        max_iterations: 60,
+        newton: false,
+        ..Default::default()
+    };
+    let r = pinkall_polthier(&p, &settings).unwrap();
+    assert!(r.iterations > 5);
+    assert!(
+        r.area_increases.is_empty(),
+        "Prop. 56 violated: {:?}",
+        r.area_increases
+    );
+    let mut previous = r.initial_area;
+    for rec in &r.history {
+        assert_eq!(rec.phase, Phase::PinkallPolthier);
+        let (ed, ec) = (rec.dirichlet_energy.unwrap(), rec.conformal_energy.unwrap());
+        // Prop. 56: area M_i ≥ E_D(F_i) ≥ area M_{i+1}; Cor. 54: E_C ≥ 0.
+        assert!(
+            ed <= previous * (1.0 + 1e-14),
+            "iteration {}",
+            rec.iteration
+        );
+        assert!(
+            ec >= -1e-13 * rec.area,
+            "iteration {}: E_C = {ec:e}",
+            rec.iteration
+        );
+        assert!(rec.area <= previous * (1.0 + 1e-14));
+        assert!(rec.min_angle > 0.0 && rec.step >= 0.0);
+        previous = rec.area;
+    }
+    // The kept harmonic map is the last step: F_i(M_i) = M_{i+1}.
+    let f = r.last_harmonic_map.as_ref().unwrap();
+    assert_eq!(f.image.as_slice(), r.positions.as_slice());
+    let ed = r.history.last().unwrap().dirichlet_energy.unwrap();
+    assert_eq!(f.dirichlet_energy, ed);
+}
+
+struct CatenoidRun {
+    area: f64,
+    iterations: usize,
+    pp: usize,
+    seconds: f64,
+}
+
+fn solve_catenoid(m: usize, n: usize) -> CatenoidRun {
+    let p = catenoid_problem(m, n);
+    let r = solve_minimal(&p, &MinimalSettings::default()).unwrap();
+    assert!(
+        r.converged,
+        "{m}×{n}: ratio {:e}, {:?}",
+        r.gradient_ratio, r.stop
+    );
+    assert!(r.gradient_ratio <= 1e-10);
+    assert!(r.area_increases.is_empty());
+    // Phases: Pinkall–Polthier first, then Newton.
+    let pp = r
+        .history
+        .iter()
+        .take_while(|h| h.phase == Phase::PinkallPolthier)
+        .count();
+    assert!(r.history[pp..].iter().all(|h| h.phase == Phase::Newton));
+    // The boundary stays on the circles.
+    for v in p.mesh.vertices().filter(|&v| p.mesh.is_boundary_vertex(v)) {
+        assert_eq!(r.positions[v], p.initial[v]);
+    }
+    CatenoidRun {
+        area: r.final_area,
+        iterations: r.iterations,
+        pp,
+        seconds: r.pinkall_polthier_seconds + r.newton_seconds,
+    }
+}
+
+#[test]
+fn catenoid_problem_converges_to_the_catenoid_area_at_second_order() {
+    let exact = catenoid_area(0.5);
+    let a = catenoid_waist(0.5);
+    assert!((a - 0.848).abs() < 1e-3 && (a * (0.5 / a).cosh() - 1.0).abs() < 1e-14);
+    let runs: Vec<(usize, CatenoidRun)> = [(32, 8), (64, 16), (128, 32)]
+        .into_iter()
+        .map(|(m, n)| (m, solve_catenoid(m, n)))
+        .collect();
+    let errors: Vec<f64> = runs.iter().map(|(_, r)| (r.area - exact).abs()).collect();
+    for (m, r) in &runs {
+        eprintln!(
+            "m = {m}: area {:.12} error {:.3e}, {} iterations ({} PP), {:.2} s",
+            r.area,
+            r.area - exact,
+            r.iterations,
+            r.pp,
+            r.seconds
+        );
+    }
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (1.7..=2.3).contains(&order),
+            "observed order {order}: errors {errors:?}"
+        );
+    }
+}
+
+#[test]
+fn free_boundary_on_a_mirror_plane_gives_half_the_catenoid() {
+    let (m, n) = (32, 4);
+    let half = cylinder(m, n, 0.0, 0.5);
+    let conditions: Vec<Condition> = half
+        .mesh
+        .vertices()
+        .map(|v| {
+            let q = half.positions[v];
+            if !half.mesh.is_boundary_vertex(v) {
+                Condition::Free
+            } else if q.z == 0.0 {
+                Condition::InPlane {
+                    point: DVec3::ZERO,
+                    normal: DVec3::Z,
+                }
+            } else {
+                Condition::Fixed(q)
+            }
+        })
+        .collect();
+    let p = MinimalProblem::new(half.mesh, half.positions, conditions).unwrap();
+    let r = solve_minimal(&p, &MinimalSettings::default()).unwrap();
+    assert!(r.converged, "ratio {:e}", r.gradient_ratio);
+    for (v, c) in p.mesh.vertices().zip(&p.conditions) {
+        if let Condition::InPlane { .. } = c {
+            assert!(r.positions[v].z.abs() <= 1e-14, "{v} left the plane");
+            // The sliding vertices moved inwards, towards the waist.
+            assert!(r.positions[v].truncate().length() < 0.9);
+        }
+    }
+    let full = solve_catenoid(m, 2 * n);
+    let (h2, f) = (2.0 * r.final_area, full.area);
+    assert!((h2 - f).abs() < 2e-3 * f, "2 × half {h2} vs full {f}");
+    assert!((h2 - catenoid_area(0.5)).abs() < 1e-2 * f);
+}
+
+#[test]
+fn a_small_iteration_limit_reports_the_ratio_without_converging() {
+    let p = catenoid_problem(16, 4);
+    for newton in [false, true] {
+        let settings = MinimalSettings {
+            max_iterations: 2,
+            newton,
+            ..Default::default()
+        };
+        let r = solve_minimal(&p, &settings).unwrap();
+        assert!(!r.converged);
+        assert_eq!(r.stop, StopReason::MaxIterations);
+        assert_eq!(r.iterations, 2);
+        assert!(r.gradient_ratio > 1e-10);
+        assert_eq!(
+            r.gradient_ratio,
+            r.final_gradient_norm / r.initial_gradient_norm
+        );
+    }
+}
+
+#[test]
+fn bad_input_gives_errors() {
+    let s = cylinder(8, 2, -0.5, 0.5);
+    // Wrong number of conditions.
+    let e = MinimalProblem::new(s.mesh.clone(), s.positions.clone(), vec![Condition::Free]);
+    assert!(matches!(e, Err(MinimalError::DimensionMismatch { .. })));
+    // A zero plane normal.
+    let mut c = vec![Condition::Free; s.mesh.n_vertices()];
+    c[0] = Condition::InPlane {
+        point: DVec3::ZERO,
+        normal: DVec3::ZERO,
+    };
+    assert!(MinimalProblem::new(s.mesh.clone(), s.positions.clone(), c).is_err());
+    // Non-finite positions.
+    let mut nan = s.positions.clone();
+    nan[VertexId(3)] = DVec3::NAN;
+    assert!(matches!(
+        MinimalProblem::fixed_boundary(s.mesh.clone(), nan),
+        Err(MinimalError::NonFinite { .. })
+    ));
+    // A degenerate initial triangle is named, at iteration 0.
+    let mut flat = s.positions.clone();
+    let [a, b, _] = s.mesh.face_vertices(plateau::mesh::FaceId(5));
+    flat[a] = flat[b];
+    let p = MinimalProblem::fixed_boundary(s.mesh.clone(), flat).unwrap();
+    let e = solve_minimal(&p, &MinimalSettings::default());
+    assert!(
+        matches!(e, Err(MinimalError::Degenerate { iteration: 0, .. })),
+        "{e:?}"
+    );
+    // Invalid settings.
+    let p = MinimalProblem::fixed_boundary(s.mesh, s.positions).unwrap();
+    let bad = MinimalSettings {
+        tolerance: f64::NAN,
+        ..Default::default()
+    };
+    assert!(matches!(
+        solve_minimal(&p, &bad),
+        Err(MinimalError::InvalidSetting { .. })
+    ));
+    // The top-level error wraps the module error.
+    let top: plateau::Error = solve_minimal(&p, &bad).unwrap_err().into();
+    assert!(top.to_string().contains("tolerance"));
+}
+
+#[test]
+fn newton_hessian_matches_finite_differences_on_a_catenoid_sample() {
+    let s = shapes::catenoid(&shapes::Catenoid {
+        m: 8,
+        n: 3,
+        ..Default::default()
+    })
+    .unwrap();
+    let h = minimal::area_hessian(&s.mesh, &s.positions).unwrap();
+    // Directional derivative of geometry::area_gradient along a fixed pseudo-random field.
+    let d: Positions = s
+        .mesh
+        .vertices()
+        .map(|v| {
+            let k = v.idx() as f64;
+            DVec3::new((1.3 * k).sin(), (2.1 * k).cos(), (0.7 * k + 1.0).sin())
+        })
+        .collect();
+    let eps = 1e-6;
+    let shift = |t: f64| -> Positions {
+        s.positions
+            .as_slice()
+            .iter()
+            .zip(d.as_slice())
+            .map(|(x, y)| *x + t * *y)
+            .collect()
+    };
+    let (gu, gd) = (
+        geometry::area_gradient(&s.mesh, &shift(eps)),
+        geometry::area_gradient(&s.mesh, &shift(-eps)),
+    );
+    let hd = h.apply(&d);
+    for v in s.mesh.vertices() {
+        let fd = (gu[v] - gd[v]) / (2.0 * eps);
+        assert!((fd - hd[v]).length() < 1e-6, "{v}: {fd} vs {}", hd[v]);
+    }
+}
