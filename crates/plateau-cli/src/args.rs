@@ -39,6 +39,25 @@ pub enum Command {
         Example:\n  plateau operator cotan surface.obj -o L.mtx"
     )]
     Operator(OperatorArgs),
+    /// Render a mesh (or any triangle soup) to a PNG image with a software rasteriser.
+    #[command(
+        after_help = "The camera looks at the centre of the mesh's bounding box and frames its bounding sphere.\n\
+        Examples:\n  plateau render sphere.ply -o sphere.png --size 800x600 --wireframe\n  \
+        plateau render catenoid.obj -o h.png --color mean-curvature --view 30,15"
+    )]
+    Render(RenderArgs),
+    /// Plot the columns of a CSV table against its first column as a PNG.
+    #[command(
+        after_help = "Each column after the first gets its own panel (sharing the x axis), or with\n\
+        --loglog all columns share one log–log plot with a fitted slope per column.\n\
+        Non-finite and, on log axes, non-positive values are skipped.\n\
+        Examples:\n  plateau plot history.csv -o history.png --log-y grad_norm,energy\n  \
+        plateau plot table.csv -o rates.png --loglog --columns l2_error,h1_error"
+    )]
+    Plot(PlotArgs),
+    /// Export a mesh as a self-contained interactive HTML viewer (WebGL, no network access).
+    #[command(after_help = "Example:\n  plateau export catenoid.obj --html catenoid.html")]
+    Export(ExportArgs),
     /// Print a shell completion script.
     #[command(
         after_help = "Example:\n  plateau completions bash > /etc/bash_completion.d/plateau"
@@ -56,6 +75,87 @@ pub struct InfoArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Input format, overriding the extension.
+    #[arg(long, value_name = "FMT")]
+    pub format: Option<Format>,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Mesh file.
+    pub mesh: PathBuf,
+    /// Output PNG file.
+    #[arg(short, long, value_name = "PNG")]
+    pub output: PathBuf,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "640x480")]
+    pub size: String,
+    /// Camera azimuth and elevation in degrees.
+    #[arg(
+        long,
+        value_name = "AZ,EL",
+        default_value = "-60,25",
+        allow_hyphen_values = true
+    )]
+    pub view: String,
+    /// Draw the triangle edges.
+    #[arg(long)]
+    pub wireframe: bool,
+    /// Colour the surface by a scalar field.
+    #[arg(long, value_enum, value_name = "FIELD", default_value = "none")]
+    pub color: ColorField,
+    /// Shade each triangle flat instead of interpolating vertex normals.
+    #[arg(long)]
+    pub flat: bool,
+    /// Input format, overriding the extension.
+    #[arg(long, value_name = "FMT")]
+    pub format: Option<Format>,
+}
+
+/// The scalar fields `plateau render --color` can show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ColorField {
+    /// Plain two-sided shading.
+    None,
+    /// |area gradient| / lumped vertex area ≈ 2|H| (Polthier Def. 46), interior vertices.
+    MeanCurvature,
+    /// Height: the z coordinate.
+    Z,
+    /// Angle defect / lumped vertex area ≈ Gauss curvature K, interior vertices.
+    Gauss,
+}
+
+#[derive(Args, Debug)]
+pub struct PlotArgs {
+    /// CSV file: a header row of column names, then numbers; the first column is x.
+    pub csv: PathBuf,
+    /// Output PNG file.
+    #[arg(short, long, value_name = "PNG")]
+    pub output: PathBuf,
+    /// Columns to draw on a logarithmic y axis (names or 1-based numbers, comma-separated).
+    #[arg(long, value_name = "COL,...", value_delimiter = ',')]
+    pub log_y: Vec<String>,
+    /// Columns to plot (names or 1-based numbers); all after the first by default.
+    #[arg(long, value_name = "COL,...", value_delimiter = ',')]
+    pub columns: Vec<String>,
+    /// One log–log plot of every column against x, with least-squares slopes.
+    #[arg(long)]
+    pub loglog: bool,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "800x600")]
+    pub size: String,
+    /// Title of the figure; the file name by default.
+    #[arg(long)]
+    pub title: Option<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// Mesh file.
+    pub mesh: PathBuf,
+    /// Output HTML file: one self-contained page with a WebGL viewer.
+    #[arg(long, value_name = "FILE")]
+    pub html: PathBuf,
     /// Input format, overriding the extension.
     #[arg(long, value_name = "FMT")]
     pub format: Option<Format>,

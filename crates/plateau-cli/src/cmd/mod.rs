@@ -5,9 +5,12 @@ use std::process::ExitCode;
 use crate::args::{Cli, Command};
 
 mod convert;
+mod export;
 mod generate;
 mod info;
 mod operator;
+mod plot;
+mod render;
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
@@ -16,6 +19,9 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Convert(a) => convert::run(&a, false),
         Command::Orient(a) => convert::run(&a, true),
         Command::Operator(a) => operator::run(&a),
+        Command::Render(a) => render::run(&a),
+        Command::Plot(a) => plot::run(&a),
+        Command::Export(a) => export::run(&a),
         Command::Completions { shell } => {
             use clap::CommandFactory;
             let mut cmd = Cli::command();
