@@ -16,6 +16,13 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// Solve a Plateau problem (default: the catenoid between two unit circles at z = ±0.5).
+    #[command(
+        after_help = "Writes DIR/surface.obj, DIR/report.json, DIR/surface.png and DIR/convergence.png.\n\
+        Exit status: 0 converged, 1 finished without reaching the tolerance (outputs written), 2 error.\n\
+        Example:\n  plateau solve --out out"
+    )]
+    Solve(SolveArgs),
     /// Describe a mesh: counts, topology, boundary, area, volume, angles.
     #[command(after_help = "Example:\n  plateau info surface.obj --json")]
     Info(InfoArgs),
@@ -66,6 +73,30 @@ pub enum Command {
         /// The shell.
         shell: clap_complete::Shell,
     },
+}
+
+#[derive(Args, Debug)]
+pub struct SolveArgs {
+    /// Problem file (TOML); without it, the built-in catenoid problem.
+    pub problem: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, short, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+    /// Surface format(s) to write (obj, off, ply, stl, jvx); repeat or separate by commas.
+    #[arg(long, value_name = "FMT", value_delimiter = ',')]
+    pub format: Vec<Format>,
+    /// Largest number of iterations (Pinkall–Polthier and Newton together).
+    #[arg(long, value_name = "N", default_value_t = 1000)]
+    pub max_iterations: usize,
+    /// Converged when the max area-gradient norm over free vertices falls below this fraction of its initial value.
+    #[arg(long, value_name = "TOL", default_value_t = 1e-10)]
+    pub tolerance: f64,
+    /// Print nothing but the final summary.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Write one JSON object per iteration to stderr.
+    #[arg(long)]
+    pub log_json: bool,
 }
 
 #[derive(Args, Debug)]

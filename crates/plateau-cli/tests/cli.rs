@@ -288,3 +288,93 @@ fn mobius_strip_is_reported_non_orientable_and_orient_refuses() {
     ]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn default_solve_converges_and_writes_every_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let run = plateau(&[
+        "solve",
+        "--out",
+        out.to_str().unwrap(),
+        "--format",
+        "obj,ply",
+    ]);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for f in [
+        "surface.obj",
+        "surface.ply",
+        "surface.png",
+        "convergence.png",
+        "report.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    for key in [
+        "problem",
+        "vertices",
+        "faces",
+        "iterations",
+        "converged",
+        "area",
+        "volume",
+        "max_area_gradient",
+        "conformal_energy",
+        "history",
+        "timings",
+        "plateau_version",
+    ] {
+        assert!(r.get(key).is_some(), "report.json lacks {key}");
+    }
+    assert_eq!(r["converged"], true);
+    assert!(r["volume"].is_null(), "a catenoid has boundary");
+    assert!(r["gradient_ratio"].as_f64().unwrap() <= 1e-10);
+    // The discrete area lies within discretisation error of the smooth catenoid's
+    // π·a·(2h + a·sinh(2h/a)) and never increased along the iteration (Prop. 56).
+    let (area, smooth) = (
+        r["area"].as_f64().unwrap(),
+        r["reference_area"]["value"].as_f64().unwrap(),
+    );
+    assert!((smooth - 5.991_796_975_8).abs() < 1e-9, "{smooth}");
+    assert!((area - smooth).abs() < 5e-3, "{area} vs {smooth}");
+    assert_eq!(r["area_increases"], 0);
+    let areas: Vec<f64> = r["history"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| h["area"].as_f64().unwrap())
+        .collect();
+    assert!(areas.windows(2).all(|w| w[1] <= w[0] + 1e-12), "{areas:?}");
+    // The written surface reads back with the same counts.
+    let j = info(&out.join("surface.ply"));
+    assert_eq!(j["vertices"], r["vertices"]);
+    assert_eq!(j["boundary_loops"], 2);
+}
+
+#[test]
+fn too_few_iterations_exit_1_with_outputs_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let run = plateau(&[
+        "solve",
+        "--out",
+        out.to_str().unwrap(),
+        "--max-iterations",
+        "2",
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("NOT converged"), "{err}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(r["converged"], false);
+    assert_eq!(r["iterations"], 2);
+    assert!(out.join("surface.obj").is_file() && out.join("surface.png").is_file());
+}

@@ -11,9 +11,11 @@ mod info;
 mod operator;
 mod plot;
 mod render;
+mod solve;
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
+        Command::Solve(a) => solve::run(&a),
         Command::Info(a) => info::run(&a),
         Command::Generate(a) => generate::run(&a),
         Command::Convert(a) => convert::run(&a, false),
