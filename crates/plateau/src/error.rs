@@ -19,6 +19,12 @@ pub enum Error {
     /// A finite-element operator could not be built.
     #[error(transparent)]
     Fem(#[from] crate::fem::FemError),
+    /// A boundary curve is invalid or does not match a mesh boundary.
+    #[error(transparent)]
+    Curve(#[from] crate::curves::CurveError),
+    /// A Plateau problem file is malformed or inconsistent.
+    #[error(transparent)]
+    Problem(#[from] crate::problem::ProblemError),
     /// A linear solve failed.
     #[error(transparent)]
     Solve(#[from] crate::linalg::SolveError),

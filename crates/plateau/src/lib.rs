@@ -19,6 +19,7 @@
 //! }
 //! ```
 
+pub mod curves;
 pub mod error;
 pub mod fem;
 pub mod geometry;
@@ -26,6 +27,7 @@ pub mod harmonic;
 pub mod io;
 pub mod linalg;
 pub mod mesh;
+pub mod problem;
 pub mod shapes;
 
 pub use error::Error;
