@@ -421,8 +421,8 @@ impl Helix {
     /// The helix about the axis through `axis_point` with direction `axis`.
     ///
     /// # Errors
-    /// [`CurveError::InvalidParameter`] for non-finite values, a zero axis, a radius or number of
-    /// turns that is not > 0, or a zero pitch.
+    /// [`CurveError::InvalidParameter`] for non-finite values, a zero axis, a non-positive
+    /// radius, a number of turns outside (0, 10⁴], or a zero pitch.
     pub fn new(
         axis_point: DVec3,
         axis: DVec3,
@@ -439,8 +439,8 @@ impl Helix {
             return Err(invalid("pitch", pitch, "must be nonzero (use a circle)"));
         }
         let turns = positive("turns", turns)?;
-        if turns > 1e6 {
-            return Err(invalid("turns", turns, "must be at most 1e6"));
+        if turns > 1e4 {
+            return Err(invalid("turns", turns, "must be at most 1e4"));
         }
         let start_angle = finite("start_angle", start_angle)?;
         let (u, v) = plane_frame(axis);
