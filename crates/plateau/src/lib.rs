@@ -19,6 +19,7 @@
 //! }
 //! ```
 
+pub mod curves;
 pub mod error;
 pub mod fem;
 pub mod geometry;
@@ -27,6 +28,7 @@ pub mod io;
 pub mod linalg;
 pub mod mesh;
 pub mod minimal;
+pub mod problem;
 pub mod shapes;
 
 pub use error::Error;
