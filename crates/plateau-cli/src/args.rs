@@ -85,12 +85,16 @@ pub struct SolveArgs {
     /// Surface format(s) to write (obj, off, ply, stl, jvx); repeat or separate by commas.
     #[arg(long, value_name = "FMT", value_delimiter = ',')]
     pub format: Vec<Format>,
-    /// Largest number of iterations (Pinkall–Polthier and Newton together).
-    #[arg(long, value_name = "N", default_value_t = 1000)]
-    pub max_iterations: usize,
-    /// Converged when the max area-gradient norm over free vertices falls below this fraction of its initial value.
-    #[arg(long, value_name = "TOL", default_value_t = 1e-10)]
-    pub tolerance: f64,
+    /// Largest number of iterations, Pinkall–Polthier and Newton together [default: the problem's, 1000].
+    #[arg(long, value_name = "N")]
+    pub max_iterations: Option<usize>,
+    /// Converged when the max area-gradient norm over free vertices falls below this fraction of
+    /// its initial value [default: the problem's, 1e-10].
+    #[arg(long, value_name = "TOL")]
+    pub tolerance: Option<f64>,
+    /// Also write DIR/viewer.html, a self-contained interactive viewer.
+    #[arg(long)]
+    pub html: bool,
     /// Print nothing but the final summary.
     #[arg(long, short)]
     pub quiet: bool,

@@ -378,3 +378,45 @@ fn too_few_iterations_exit_1_with_outputs_written() {
     assert_eq!(r["iterations"], 2);
     assert!(out.join("surface.obj").is_file() && out.join("surface.png").is_file());
 }
+
+#[test]
+fn malformed_problem_file_exits_2_naming_the_key_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.toml");
+    std::fs::write(
+        &f,
+        "name = \"x\"\n[surface]\ngenerator = \"cylinder\"\n[[boundary]]\ncurve = { type = \"circle\", center = [0,0,0], normal = [0,0,1], radius = \"big\" }\ncondition = \"fixed\"\n",
+    )
+    .unwrap();
+    let out = plateau(&[
+        "solve",
+        f.to_str().unwrap(),
+        "--out",
+        dir.path().join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("radius"), "{err}");
+    assert!(err.contains("line 5") || err.contains(":5"), "{err}");
+}
+
+#[test]
+fn example_catenoid_problem_file_matches_the_builtin_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems/catenoid.toml");
+    let out = dir.path().join("o");
+    ok(&[
+        "solve",
+        root.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(r["converged"], true);
+    assert!(
+        r["reference_area"]["value"].is_number(),
+        "the example is the default problem"
+    );
+}

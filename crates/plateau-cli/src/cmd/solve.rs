@@ -4,7 +4,7 @@
 //! Without a problem file it solves the built-in default: the catenoid spanned by two coaxial
 //! unit circles at z = ±0.5, starting from the cylinder between them (Polthier Fig. 3.3).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -13,52 +13,97 @@ use plateau::geometry::{self, Positions};
 use plateau::io::{self, Format, WriteOptions};
 use plateau::mesh::SurfaceMesh;
 use plateau::minimal::{self, MinimalProblem, MinimalResult, MinimalSettings, Phase};
-use plateau::shapes::{self, Cylinder};
+use plateau::problem::{Method, OutputSettings, Problem};
 use plateau_cli::plot::{self, Panel, Series};
 use plateau_cli::render::{self, RenderOptions};
+use plateau_cli::viewer;
 use serde::Serialize;
 use serde_json::json;
 
 use crate::args::SolveArgs;
-
-/// Resolution of the default problem: 64 vertices around each circle, 24 rows.
-pub const DEFAULT_M: usize = 64;
-/// See [`DEFAULT_M`].
-pub const DEFAULT_N: usize = 24;
 
 /// A problem ready for the solver, with what the report says about it.
 struct Setup {
     name: String,
     description: serde_json::Value,
     problem: MinimalProblem,
+    settings: MinimalSettings,
+    output: OutputSettings,
     /// A reference area to compare with, when the continuum answer is known.
     reference_area: Option<(f64, &'static str)>,
 }
 
-fn default_problem() -> anyhow::Result<Setup> {
-    let cyl = Cylinder {
-        m: DEFAULT_M,
-        n: DEFAULT_N,
-        ..Cylinder::default()
+/// Reads (or, without a file, builds the default) problem and its initial surface.
+fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
+    let (problem, base, file) = match &a.problem {
+        None => (Problem::default_catenoid(), PathBuf::from("."), None),
+        Some(path) => {
+            let p = Problem::from_file(path)
+                .with_context(|| format!("invalid problem file {}", path.display()))?;
+            let base = path
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+            (p, base, Some(path.display().to_string()))
+        }
     };
-    let shape = shapes::cylinder(&cyl)?;
-    let problem = MinimalProblem::fixed_boundary(shape.mesh, shape.positions)?;
-    let h = 0.5 * (cyl.z1 - cyl.z0);
+    let unsupported = |what: String| -> anyhow::Result<Setup> {
+        anyhow::bail!("{what} is not supported by `plateau solve` yet")
+    };
+    let newton_at_once = match problem.solver.method {
+        Method::PinkallPolthier => false,
+        Method::Newton => true,
+        other => return unsupported(format!("solver.method = {other:?}")),
+    };
+    if let Some(v) = problem.constraint.volume {
+        return unsupported(format!("constraint.volume = {v} (constant mean curvature)"));
+    }
+    if problem.refinement.levels > 0 {
+        return unsupported(format!("refinement.levels = {}", problem.refinement.levels));
+    }
+    let initial = problem
+        .initial_surface(&base)
+        .context("cannot build the initial surface")?;
+    let is_default = problem == Problem::default_catenoid();
+    let name = problem.name.clone().unwrap_or_else(|| "plateau".into());
+    let minimal = MinimalProblem::new(initial.mesh, initial.positions, initial.conditions)?;
+    let settings = MinimalSettings {
+        max_iterations: a.max_iterations.unwrap_or(problem.solver.max_iterations),
+        tolerance: a.tolerance.unwrap_or(problem.solver.tolerance),
+        switch_ratio: if newton_at_once {
+            1.0
+        } else {
+            MinimalSettings::default().switch_ratio
+        },
+        ..MinimalSettings::default()
+    };
     Ok(Setup {
-        name: "catenoid".into(),
         description: json!({
-            "name": "catenoid",
-            "builtin": true,
-            "boundary": "two coaxial circles of radius 1 at z = -0.5 and z = 0.5, fixed",
-            "initial_surface": { "generator": "cylinder", "m": cyl.m, "n": cyl.n },
+            "name": name,
+            "file": file,
+            "builtin": a.problem.is_none(),
+            "method": format!("{:?}", problem.solver.method),
+            "boundaries": problem.boundaries.iter().map(|b| json!({
+                "curve": b.curve.kind(),
+                "condition": format!("{:?}", b.condition),
+            })).collect::<Vec<_>>(),
+            "initial_surface": format!("{:?}", problem.surface),
         }),
-        problem,
-        reference_area: smooth_catenoid_area(cyl.radius, h).map(|a| {
-            (
-                a,
-                "smooth catenoid π·a·(2h + a·sinh(2h/a)), a·cosh(h/a) = r, larger root",
-            )
-        }),
+        name,
+        problem: minimal,
+        settings,
+        output: problem.output.clone(),
+        // Two unit circles at z = ±0.5.
+        reference_area: if is_default {
+            smooth_catenoid_area(1.0, 0.5).map(|a| {
+                (
+                    a,
+                    "smooth catenoid π·a·(2h + a·sinh(2h/a)), a·cosh(h/a) = r, larger root",
+                )
+            })
+        } else {
+            None
+        },
     })
 }
 
@@ -105,23 +150,13 @@ fn phase_name(p: Phase) -> &'static str {
 
 pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
     let t0 = Instant::now();
-    let setup = match &a.problem {
-        None => default_problem()?,
-        Some(path) => anyhow::bail!(
-            "problem files are not supported yet ({}); run `plateau solve` without arguments for the built-in catenoid",
-            path.display()
-        ),
-    };
-    let settings = MinimalSettings {
-        max_iterations: a.max_iterations,
-        tolerance: a.tolerance,
-        ..MinimalSettings::default()
-    };
+    let setup = setup(a)?;
+    let settings = &setup.settings;
     let mesh = &setup.problem.mesh;
     let log = Logger::new(a.quiet, a.log_json);
     log.start(&setup.name, mesh);
     let t_setup = t0.elapsed().as_secs_f64();
-    let result = minimal::solve_minimal(&setup.problem, &settings)
+    let result = minimal::solve_minimal(&setup.problem, settings)
         .with_context(|| format!("the {} problem could not be solved", setup.name))?;
     log.history(&result);
     let t_solve = t0.elapsed().as_secs_f64() - t_setup;
@@ -130,7 +165,7 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create the output directory {}", out.display()))?;
     let formats = if a.format.is_empty() {
-        vec![Format::Obj]
+        setup.output.formats.clone()
     } else {
         a.format.clone()
     };
@@ -150,6 +185,13 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
         &surface_png(mesh, &result.positions)?,
     )?;
     write_png(&out.join("convergence.png"), &convergence_png(&result)?)?;
+    if a.html || setup.output.html {
+        let tris: Vec<[u32; 3]> = mesh.triangles().iter().map(|t| t.map(|v| v.0)).collect();
+        let page = viewer::viewer_html(&setup.name, result.positions.as_slice(), &tris)
+            .map_err(|e| anyhow::anyhow!("cannot build the viewer page: {e:?}"))?;
+        io::write_atomic(&out.join("viewer.html"), page.as_bytes())
+            .context("cannot write viewer.html")?;
+    }
     let t_output = t0.elapsed().as_secs_f64() - t_setup - t_solve;
 
     let report = report(
