@@ -326,3 +326,24 @@ fn writes_are_atomic_and_leave_no_temporary_file() {
     assert!(!path.exists());
     assert!(tmp_files(dir.path()).is_empty());
 }
+
+#[cfg(unix)]
+#[test]
+fn atomic_writes_keep_the_permissions_of_the_replaced_file() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("x.bin");
+    plateau::io::write_atomic(&f, b"one").unwrap();
+    let fresh = std::fs::metadata(&f).unwrap().permissions().mode() & 0o777;
+    assert_ne!(
+        fresh, 0o600,
+        "a new file gets the usual 0666 less umask, not tempfile's 0600"
+    );
+    std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o640)).unwrap();
+    plateau::io::write_atomic(&f, b"two").unwrap();
+    assert_eq!(
+        std::fs::metadata(&f).unwrap().permissions().mode() & 0o777,
+        0o640
+    );
+    assert_eq!(std::fs::read(&f).unwrap(), b"two");
+}

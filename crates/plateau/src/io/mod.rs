@@ -324,11 +324,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".plateau-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| IoError::os(path, e))?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".plateau-").suffix(".tmp");
+    // A temporary file is private (0600); the result should have the permissions of the file it
+    // replaces, or those of a newly created file (0666 less the umask).
+    #[cfg(unix)]
+    let perms = {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::metadata(path)
+            .map(|m| m.permissions())
+            .unwrap_or_else(|_| std::fs::Permissions::from_mode(0o666))
+    };
+    #[cfg(unix)]
+    builder.permissions(perms);
+    let mut tmp = builder.tempfile_in(dir).map_err(|e| IoError::os(path, e))?;
     tmp.write_all(bytes).map_err(|e| IoError::os(path, e))?;
     tmp.as_file().sync_all().map_err(|e| IoError::os(path, e))?;
     tmp.persist(path).map_err(|e| IoError::os(path, e.error))?;
