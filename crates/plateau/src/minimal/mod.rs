@@ -3,7 +3,7 @@
 //! - [`mean_curvature`]: the discrete mean curvature vector as the area gradient (Polthier
 //!   Definition 46, eq. (3.8)), the mean curvature functional and function of Wardetzky Lemma 3.6
 //!   and Definition 3.8, and a signed scalar mean curvature;
-//! - [`pinkall_polthier`]: Algorithm 55, the iteration of discrete harmonic maps
+//! - [`pinkall_polthier`](mod@pinkall_polthier): Algorithm 55, the iteration of discrete harmonic maps
 //!   $F_i: M_i \to M_{i+1}$ under the boundary conditions of Definition 47, with the monitors of
 //!   Corollary 54 and Proposition 56;
 //! - [`newton`]: a Newton finish on the area functional with its exact Hessian, and

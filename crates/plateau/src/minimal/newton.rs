@@ -394,12 +394,12 @@ fn newton_phase(run: &mut Run<'_>) -> Result<Option<StopReason>, MinimalError> {
 ///
 /// The Pinkall–Polthier phase ends when the gradient ratio is below `switch_ratio` or after
 /// `stall_steps` consecutive steps that reduce it by less than the factor `stall_factor`. With
-/// `settings.newton == false` this is [`pinkall_polthier`](super::pinkall_polthier). Each history
+/// `settings.newton == false` this is [`pinkall_polthier`](super::pinkall_polthier()). Each history
 /// record names its phase. A run that does not converge returns `converged: false` and the
 /// achieved ratio; it is not an error.
 ///
 /// # Errors
-/// As [`pinkall_polthier`](super::pinkall_polthier), and [`MinimalError::Indefinite`] if the
+/// As [`pinkall_polthier`](super::pinkall_polthier()), and [`MinimalError::Indefinite`] if the
 /// damped Newton system cannot be made positive definite.
 pub fn solve_minimal(
     problem: &MinimalProblem,
