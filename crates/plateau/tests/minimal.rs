@@ -407,3 +407,70 @@ fn newton_hessian_matches_finite_differences_on_a_catenoid_sample() {
         assert!((fd - hd[v]).length() < 1e-6, "{v}: {fd} vs {}", hd[v]);
     }
 }
+
+#[test]
+fn pinkall_polthier_alone_converges_and_agrees_with_the_newton_finish() {
+    let p = catenoid_problem(16, 4);
+    let settings = MinimalSettings {
+        newton: false,
+        ..Default::default()
+    };
+    let pp = pinkall_polthier(&p, &settings).unwrap();
+    assert!(pp.converged, "ratio {:e}", pp.gradient_ratio);
+    assert!(pp.history.iter().all(|h| h.phase == Phase::PinkallPolthier));
+    let both = solve_minimal(&p, &MinimalSettings::default()).unwrap();
+    assert!(both.converged && both.iterations < pp.iterations);
+    assert!(both.newton_seconds > 0.0 && both.history.last().unwrap().phase == Phase::Newton);
+    // The same critical point (the discrete minimal surface is locally unique here).
+    let d = max_displacement(&pp.positions, &both.positions);
+    assert!(d < 1e-7, "PP and Newton limits differ by {d:e}");
+    assert!((pp.final_area - both.final_area).abs() < 1e-12);
+}
+
+#[test]
+fn sliding_boundary_vertices_stay_on_their_line() {
+    // A lifted square with its left side free to slide along the y-axis (Definition 47: a
+    // straight boundary arc) and the rest of the boundary fixed in the plane z = 0.
+    let s = shapes::grid(&shapes::Grid {
+        nx: 8,
+        ny: 8,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut start = s.positions.clone();
+    let conditions: Vec<Condition> = s
+        .mesh
+        .vertices()
+        .map(|v| {
+            let q = s.positions[v];
+            if !s.mesh.is_boundary_vertex(v) {
+                start[v].z = 0.2 * (PI * q.x).sin() * (PI * q.y).sin();
+                start[v].y += 0.03 * (PI * q.x).sin();
+                Condition::Free
+            } else if q.x == 0.0 && q.y > 0.0 && q.y < 1.0 {
+                // Start off the line: the solver projects onto it.
+                start[v] += DVec3::new(0.05, 0.02 * (PI * q.y).sin(), 0.1);
+                Condition::OnLine {
+                    point: DVec3::ZERO,
+                    direction: DVec3::Y,
+                }
+            } else {
+                Condition::Fixed(q)
+            }
+        })
+        .collect();
+    let p = MinimalProblem::new(s.mesh, start, conditions).unwrap();
+    let r = solve_minimal(&p, &MinimalSettings::default()).unwrap();
+    assert!(r.converged, "ratio {:e}, {:?}", r.gradient_ratio, r.stop);
+    for (v, c) in p.mesh.vertices().zip(&p.conditions) {
+        let q = r.positions[v];
+        if let Condition::OnLine { .. } = c {
+            assert!(
+                q.x.abs() <= 1e-15 && q.z.abs() <= 1e-15,
+                "{v} left its line: {q}"
+            );
+        }
+        assert!(q.z.abs() < 1e-9, "{v}: z = {:e}", q.z);
+    }
+    assert!((r.final_area - 1.0).abs() < 1e-12);
+}

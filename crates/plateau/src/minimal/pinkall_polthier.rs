@@ -292,8 +292,8 @@ pub struct IterationRecord {
     pub damping: Option<f64>,
 }
 
-/// A violation of Proposition 56: the area grew from one iterate to the next by more than
-/// round-off (64 ε · area).
+/// An area increase from one iterate to the next by more than round-off (64 ε · area): for a
+/// Pinkall–Polthier step, a violation of Proposition 56.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AreaIncrease {
     /// The iteration i + 1 whose surface has the larger area.
@@ -352,7 +352,8 @@ pub struct MinimalResult {
     pub initial_area: f64,
     /// Area of the final surface.
     pub final_area: f64,
-    /// Violations of Proposition 56 among the Pinkall–Polthier steps.
+    /// Steps whose area grew by more than round-off: violations of Proposition 56 for
+    /// Pinkall–Polthier steps; for Newton steps the line search normally prevents them.
     pub area_increases: Vec<AreaIncrease>,
     /// Wall time of the Pinkall–Polthier phase, seconds.
     pub pinkall_polthier_seconds: f64,
