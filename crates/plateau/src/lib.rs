@@ -18,6 +18,20 @@
 //!     assert!(grad[v].length() < 1e-12);
 //! }
 //! ```
+//!
+//! The catenoid problem of Polthier's Algorithm 55: span two unit circles at z = ±½ by a
+//! discrete minimal surface, starting from the cylinder between them.
+//!
+//! ```
+//! use plateau::minimal::{solve_minimal, MinimalProblem, MinimalSettings};
+//! use plateau::shapes;
+//!
+//! let start = shapes::cylinder(&shapes::Cylinder::default()).unwrap();
+//! let problem = MinimalProblem::fixed_boundary(start.mesh, start.positions).unwrap();
+//! let result = solve_minimal(&problem, &MinimalSettings::default()).unwrap();
+//! assert!(result.converged && result.gradient_ratio <= 1e-10);
+//! assert!(result.final_area < result.initial_area); // the smooth catenoid has area ≈ 5.99
+//! ```
 
 pub mod error;
 pub mod fem;
