@@ -400,8 +400,15 @@ impl Logger {
         let status = if r.converged {
             "converged".to_string()
         } else {
+            let why = match r.stop {
+                minimal::StopReason::MaxIterations => "the iteration limit was reached",
+                minimal::StopReason::LineSearchFailed => {
+                    "Newton's line search found no further decrease"
+                }
+                _ => "the solver stopped",
+            };
             format!(
-                "NOT converged: the area gradient fell only to {:.3e} of its initial size (tolerance not reached)",
+                "NOT converged ({why}): the area gradient fell only to {:.3e} of its initial size",
                 r.gradient_ratio
             )
         };
