@@ -7,7 +7,9 @@
 //!   $F_i: M_i \to M_{i+1}$ under the boundary conditions of Definition 47, with the monitors of
 //!   Corollary 54 and Proposition 56;
 //! - [`newton`]: a Newton finish on the area functional with its exact Hessian, and
-//!   [`solve_minimal`], which runs the Pinkall–Polthier phase and then Newton.
+//!   [`solve_minimal`], which runs the Pinkall–Polthier phase and then Newton;
+//! - [`conjugate_surface`](mod@conjugate_surface): the conjugate minimal surface by Algorithm 61,
+//!   with the checks of Theorem 60 and the periods of a non-simply-connected surface.
 //!
 //! **Convergence** is measured by the area gradient restricted to the free degrees of freedom
 //! (Corollary 48): the largest norm over vertices of its component along the admissible
@@ -16,10 +18,12 @@
 //! at most `tolerance` times its initial value, or at most `absolute_tolerance` times the mean
 //! edge length at the start (then no iteration is done).
 
+pub mod conjugate_surface;
 pub mod mean_curvature;
 pub mod newton;
 pub mod pinkall_polthier;
 
+pub use conjugate_surface::{conjugate_surface, ConjugateSurface};
 pub use mean_curvature::{
     mean_curvature_function, mean_curvature_functional, mean_curvature_vector,
     scalar_mean_curvature, vertex_normals, MeanCurvatureMass,
