@@ -23,6 +23,17 @@ pub enum Command {
         Example:\n  plateau solve --out out"
     )]
     Solve(SolveArgs),
+    /// The conjugate minimal surface (Polthier Algorithm 61), written as a triangle soup.
+    #[command(
+        after_help = "Reports the closedness defect, Theorem 60.4/60.5 checks and the period around each boundary loop.\n\
+        Example:\n  plateau solve --out out && plateau conjugate out/surface.obj -o out/conjugate.obj"
+    )]
+    Conjugate(ConjugateArgs),
+    /// Members F^φ = cos φ·F + sin φ·F* of the associate family of a minimal surface.
+    #[command(
+        after_help = "Example:\n  plateau associate out/surface.obj --phi 0,30,60,90 -o out/assoc-{}.obj"
+    )]
+    Associate(AssociateArgs),
     /// Describe a mesh: counts, topology, boundary, area, volume, angles.
     #[command(after_help = "Example:\n  plateau info surface.obj --json")]
     Info(InfoArgs),
@@ -101,6 +112,33 @@ pub struct SolveArgs {
     /// Write one JSON object per iteration to stderr.
     #[arg(long)]
     pub log_json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ConjugateArgs {
+    /// A discrete minimal surface (e.g. `plateau solve`'s surface.obj).
+    pub input: PathBuf,
+    /// Output mesh file for the conjugate (a triangle soup).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct AssociateArgs {
+    /// A discrete minimal surface.
+    pub input: PathBuf,
+    /// Angles φ in degrees, comma-separated (0 = the surface, 90 = its conjugate).
+    #[arg(
+        long,
+        value_name = "DEG",
+        value_delimiter = ',',
+        required = true,
+        allow_hyphen_values = true
+    )]
+    pub phi: Vec<f64>,
+    /// Output pattern; `{}` is replaced by the angle.
+    #[arg(short, long, value_name = "PATTERN")]
+    pub output: String,
 }
 
 #[derive(Args, Debug)]

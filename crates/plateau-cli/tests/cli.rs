@@ -420,3 +420,51 @@ fn example_catenoid_problem_file_matches_the_builtin_default() {
         "the example is the default problem"
     );
 }
+
+#[test]
+fn conjugate_of_the_solved_catenoid_is_a_congruent_soup_with_a_vertical_period() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    ok(&["solve", "--out", out.to_str().unwrap(), "--quiet"]);
+    let conj = out.join("conjugate.obj");
+    let run = plateau(&[
+        "conjugate",
+        out.join("surface.obj").to_str().unwrap(),
+        "-o",
+        conj.to_str().unwrap(),
+    ]);
+    assert!(run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    // "edge lengths kept to X (Thm 60.4)": X must be tiny (Evolver's adjoint keeps them to ~1e-3).
+    let kept: f64 = err
+        .split("edge lengths kept to ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap();
+    assert!(kept < 1e-9, "{err}");
+    assert!(err.contains("period around boundary loop 0"), "{err}");
+    let surface = info(&out.join("surface.obj"));
+    let soup = info(&conj);
+    assert_eq!(soup["faces"], surface["faces"]);
+    // Every triangle is on its own (glued only at edge midpoints).
+    assert_eq!(soup["components"], surface["faces"]);
+    let (a, b) = (
+        soup["area"].as_f64().unwrap(),
+        surface["area"].as_f64().unwrap(),
+    );
+    assert!(
+        (a - b).abs() < 1e-9 * b,
+        "congruent triangles have the same total area: {a} vs {b}"
+    );
+    let run = plateau(&[
+        "associate",
+        out.join("surface.obj").to_str().unwrap(),
+        "--phi",
+        "0,90",
+        "-o",
+        out.join("assoc-{}.obj").to_str().unwrap(),
+    ]);
+    assert!(run.status.success());
+    assert!(out.join("assoc-0.obj").is_file() && out.join("assoc-90.obj").is_file());
+}

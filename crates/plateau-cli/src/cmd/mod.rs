@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use crate::args::{Cli, Command};
 
+mod conjugate;
 mod convert;
 mod export;
 mod generate;
@@ -16,6 +17,8 @@ mod solve;
 pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Solve(a) => solve::run(&a),
+        Command::Conjugate(a) => conjugate::run_conjugate(&a),
+        Command::Associate(a) => conjugate::run_associate(&a),
         Command::Info(a) => info::run(&a),
         Command::Generate(a) => generate::run(&a),
         Command::Convert(a) => convert::run(&a, false),

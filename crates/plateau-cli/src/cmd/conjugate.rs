@@ -1,0 +1,90 @@
+//! `plateau conjugate` and `plateau associate`: the conjugate minimal surface (Polthier
+//! Algorithm 61, Theorem 60) and the associate family F^φ = cos φ · F + sin φ · F* (§3.6) of a
+//! discrete minimal surface, written as triangle soups (non-conforming meshes, S*_h).
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use plateau::geometry::DVec3;
+use plateau::io::{self, WriteOptions};
+use plateau::minimal::{self, ConjugateSurface, MinimalProblem, PinkallPolthier};
+
+use crate::args::{AssociateArgs, ConjugateArgs};
+
+/// Loads a surface, takes one Pinkall–Polthier step from it with its boundary held (the harmonic
+/// map Algorithm 61 conjugates; the identity for an exactly minimal surface) and conjugates it.
+fn conjugate_of(path: &Path) -> anyhow::Result<(plateau::io::LoadedMesh, ConjugateSurface)> {
+    let m = io::load(path, None).context("cannot load the surface")?;
+    let problem = MinimalProblem::fixed_boundary(m.mesh.clone(), m.positions.clone())?;
+    let mut pp = PinkallPolthier::new(&problem.mesh, &problem.conditions)?;
+    let step = pp.step(&problem.mesh, &problem.initial)?;
+    let c = minimal::conjugate_surface(&problem.mesh, &step)?;
+    Ok((m, c))
+}
+
+fn describe(c: &ConjugateSurface) {
+    eprintln!(
+        "closedness defect {:.2e}; edge lengths kept to {:.2e} (Thm 60.4); M** = −M to {:.2e} (Thm 60.5)",
+        c.closedness_defect, c.max_edge_length_error, c.double_conjugate_error
+    );
+    for (k, p) in c.periods.iter().enumerate() {
+        eprintln!(
+            "period around boundary loop {k}: ({:.6e}, {:.6e}, {:.6e})",
+            p.x, p.y, p.z
+        );
+    }
+}
+
+pub fn run_conjugate(a: &ConjugateArgs) -> anyhow::Result<ExitCode> {
+    let (_, c) = conjugate_of(&a.input)?;
+    super::prepare_output(&a.output)?;
+    io::write_triangles(
+        &a.output,
+        None,
+        &c.soup_positions,
+        &c.soup_triangles,
+        WriteOptions::default(),
+    )
+    .context("cannot write the conjugate surface")?;
+    describe(&c);
+    eprintln!(
+        "conjugate: {} triangles (a triangle soup glued at edge midpoints) -> {}",
+        c.soup_triangles.len(),
+        a.output.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn run_associate(a: &AssociateArgs) -> anyhow::Result<ExitCode> {
+    if !a.output.contains("{}") && a.phi.len() > 1 {
+        anyhow::bail!("with several angles the output pattern needs a {{}} for the angle, e.g. assoc-{{}}.obj");
+    }
+    let (m, c) = conjugate_of(&a.input)?;
+    describe(&c);
+    for &phi_deg in &a.phi {
+        anyhow::ensure!(phi_deg.is_finite(), "--phi {phi_deg} is not a finite angle");
+        let phi = phi_deg.to_radians();
+        // On each triangle F^φ = cos φ · F + sin φ · F* (Polthier §3.6), F the surface itself.
+        let mut soup: Vec<DVec3> = Vec::with_capacity(c.soup_positions.len());
+        for f in m.mesh.faces() {
+            for (k, v) in m.mesh.face_vertices(f).into_iter().enumerate() {
+                let star = c.soup_positions[3 * f.idx() + k];
+                soup.push(phi.cos() * m.positions[v] + phi.sin() * star);
+            }
+        }
+        let path = a.output.replace("{}", &format!("{phi_deg}"));
+        let path = Path::new(&path);
+        super::prepare_output(path)?;
+        io::write_triangles(
+            path,
+            None,
+            &soup,
+            &c.soup_triangles,
+            WriteOptions::default(),
+        )
+        .with_context(|| format!("cannot write {}", path.display()))?;
+        eprintln!("φ = {phi_deg}° -> {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
