@@ -12,7 +12,9 @@ use anyhow::Context;
 use plateau::geometry::{self, Positions};
 use plateau::io::{self, Format, WriteOptions};
 use plateau::mesh::SurfaceMesh;
-use plateau::minimal::{self, MinimalProblem, MinimalResult, MinimalSettings, Phase};
+use plateau::minimal::{
+    self, IterationRecord, MinimalProblem, MinimalResult, MinimalSettings, Phase,
+};
 use plateau::problem::{Method, OutputSettings, Problem};
 use plateau_cli::plot::{self, Panel, Series};
 use plateau_cli::render::{self, RenderOptions};
@@ -156,9 +158,9 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
     let log = Logger::new(a.quiet, a.log_json);
     log.start(&setup.name, mesh);
     let t_setup = t0.elapsed().as_secs_f64();
-    let result = minimal::solve_minimal(&setup.problem, settings)
+    let result = minimal::solve_minimal_observed(&setup.problem, settings, |h| log.iteration(h))
         .with_context(|| format!("the {} problem could not be solved", setup.name))?;
-    log.history(&result);
+    log.finish_progress();
     let t_solve = t0.elapsed().as_secs_f64() - t_setup;
 
     let out = &a.out;
@@ -371,28 +373,36 @@ impl Logger {
         }
     }
 
-    fn history(&self, r: &MinimalResult) {
-        for h in &r.history {
-            if self.json {
-                let line = json!({
-                    "iteration": h.iteration,
-                    "phase": phase_name(h.phase),
-                    "area": h.area,
-                    "gradient_norm": h.gradient_norm,
-                    "gradient_ratio": h.gradient_ratio,
-                    "conformal_energy": h.conformal_energy,
-                    "step": h.step,
-                });
-                eprintln!("{line}");
-            } else if !self.quiet && self.tty {
-                eprintln!(
-                    "  {:>4} {:<16} area {:.12}  |∇area| ratio {:.3e}",
-                    h.iteration,
-                    phase_name(h.phase),
-                    h.area,
-                    h.gradient_ratio
-                );
-            }
+    /// One iteration: a JSON line with `--log-json`, else a live line on a terminal.
+    fn iteration(&self, h: &IterationRecord) {
+        if self.json {
+            let line = json!({
+                "iteration": h.iteration,
+                "phase": phase_name(h.phase),
+                "area": h.area,
+                "gradient_norm": h.gradient_norm,
+                "gradient_ratio": h.gradient_ratio,
+                "conformal_energy": h.conformal_energy,
+                "step": h.step,
+                "elapsed": self.start.elapsed().as_secs_f64(),
+            });
+            eprintln!("{line}");
+        } else if !self.quiet && self.tty {
+            eprint!(
+                "\r\x1b[2K  iteration {:>4}  {:<16} area {:.12}  |∇area| ratio {:.3e}  {:.1} s",
+                h.iteration,
+                phase_name(h.phase),
+                h.area,
+                h.gradient_ratio,
+                self.start.elapsed().as_secs_f64()
+            );
+        }
+    }
+
+    /// Ends the live line.
+    fn finish_progress(&self) {
+        if !self.json && !self.quiet && self.tty {
+            eprintln!();
         }
     }
 

@@ -23,7 +23,7 @@ use super::pinkall_polthier::{
     check_degenerate, free_gradient_norm, tangent_basis, MinimalProblem, MinimalResult,
     MinimalSettings, Phase, Run, StopReason,
 };
-use super::MinimalError;
+use super::{IterationRecord, MinimalError};
 use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
 use crate::linalg::{Cholesky, CholeskyOptions, SolveError, SymbolicCholesky};
@@ -405,7 +405,21 @@ pub fn solve_minimal(
     problem: &MinimalProblem,
     settings: &MinimalSettings,
 ) -> Result<MinimalResult, MinimalError> {
+    solve_minimal_observed(problem, settings, |_| {})
+}
+
+/// [`solve_minimal`], calling `observer` with the record of every iteration as it completes
+/// (for a live progress display or a log line per iteration).
+///
+/// # Errors
+/// As [`solve_minimal`].
+pub fn solve_minimal_observed<'a>(
+    problem: &'a MinimalProblem,
+    settings: &'a MinimalSettings,
+    observer: impl FnMut(&IterationRecord) + 'a,
+) -> Result<MinimalResult, MinimalError> {
     let mut run = Run::start(problem, settings)?;
+    run.observer = Box::new(observer);
     let mut slow = 0;
     run.pinkall_polthier_phase(|h| {
         if !settings.newton {

@@ -415,6 +415,8 @@ pub(crate) struct Run<'a> {
     pub(crate) pp_seconds: f64,
     pub(crate) newton_seconds: f64,
     pub(crate) already_converged: bool,
+    /// Called with every new iteration record (progress display).
+    pub(crate) observer: Box<dyn FnMut(&IterationRecord) + 'a>,
 }
 
 impl<'a> Run<'a> {
@@ -449,6 +451,7 @@ impl<'a> Run<'a> {
             pp_seconds: 0.0,
             newton_seconds: 0.0,
             already_converged: gn <= settings.absolute_tolerance * mean_edge,
+            observer: Box::new(|_| {}),
         })
     }
 
@@ -513,6 +516,9 @@ impl<'a> Run<'a> {
             min_angle: geometry::min_angle(mesh, &self.m).unwrap_or(0.0),
             damping,
         });
+        if let Some(last) = self.history.last() {
+            (self.observer)(last);
+        }
         Ok(())
     }
 
