@@ -15,24 +15,12 @@ use std::f64::consts::PI;
 
 /// The larger root a of a·cosh(h/a) = 1 (the stable catenoid through unit circles at z = ±h).
 fn catenoid_waist(h: f64) -> f64 {
-    let f = |a: f64| a * (h / a).cosh() - 1.0;
-    let (mut lo, mut hi) = (0.5, 1.0); // f(lo) < 0 < f(hi) for h = 0.5
-    assert!(f(lo) < 0.0 && f(hi) > 0.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) < 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
+    shapes::spanning_catenoid(1.0, h).unwrap().0
 }
 
 /// Area of the smooth catenoid x = a cosh(z/a) for |z| ≤ h: π a (2h + a sinh(2h/a)).
 fn catenoid_area(h: f64) -> f64 {
-    let a = catenoid_waist(h);
-    PI * a * (2.0 * h + a * (2.0 * h / a).sinh())
+    shapes::spanning_catenoid(1.0, h).unwrap().1
 }
 
 fn cylinder(m: usize, n: usize, z0: f64, z1: f64) -> Shape {

@@ -97,7 +97,7 @@ fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
         output: problem.output.clone(),
         // Two unit circles at z = ±0.5.
         reference_area: if is_default {
-            smooth_catenoid_area(1.0, 0.5).map(|a| {
+            plateau::shapes::spanning_catenoid(1.0, 0.5).map(|(_, a)| {
                 (
                     a,
                     "smooth catenoid π·a·(2h + a·sinh(2h/a)), a·cosh(h/a) = r, larger root",
@@ -107,29 +107,6 @@ fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
             None
         },
     })
-}
-
-/// Area of the stable smooth catenoid spanning two coaxial circles of radius `r` at heights ±h:
-/// π a (2h + a sinh(2h/a)) with a cosh(h/a) = r, larger root (None if no catenoid spans them).
-pub fn smooth_catenoid_area(r: f64, h: f64) -> Option<f64> {
-    // g(a) = a cosh(h/a) − r is decreasing for a above its minimiser; bisect on [a_min, r].
-    let g = |a: f64| a * (h / a).cosh() - r;
-    // The minimiser of a cosh(h/a) solves tanh(h/a) = a/h, i.e. h/a ≈ 1.19968.
-    let a_min = h / 1.199_678_640_257_734;
-    if g(a_min) > 0.0 {
-        return None;
-    }
-    let (mut lo, mut hi) = (a_min, r);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) > 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let a = 0.5 * (lo + hi);
-    Some(std::f64::consts::PI * a * (2.0 * h + a * (2.0 * h / a).sinh()))
 }
 
 #[derive(Serialize)]

@@ -38,8 +38,8 @@ pub use grid::{grid, z_grid, Grid, ZGrid};
 pub use lattice::Diagonals;
 pub use platonic::{icosphere, octahedron, Icosphere, Octahedron};
 pub use revolution::{
-    annulus, catenoid, cylinder, disk, helicoid, torus, Annulus, Catenoid, Cylinder, Disk,
-    Helicoid, Torus,
+    annulus, catenoid, cylinder, disk, helicoid, spanning_catenoid, torus, Annulus, Catenoid,
+    Cylinder, Disk, Helicoid, Torus,
 };
 
 use crate::geometry::{DVec3, Positions};

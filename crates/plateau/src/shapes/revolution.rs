@@ -312,6 +312,38 @@ pub fn torus(p: &Torus) -> Result<Shape, ShapeError> {
 
 // ----- smooth catenoid -----
 
+/// The stable smooth catenoid spanning two coaxial circles of radius `r` at heights ±`h`:
+/// its waist `a`, the larger root of a·cosh(h/a) = r, and its area π·a·(2h + a·sinh(2h/a)).
+///
+/// `None` when no catenoid spans the circles (h too large for r) or an input is not positive
+/// and finite. The reference for the default Plateau problem (r = 1, h = ½: a ≈ 0.848338).
+pub fn spanning_catenoid(r: f64, h: f64) -> Option<(f64, f64)> {
+    if !(r.is_finite() && h.is_finite() && r > 0.0 && h > 0.0) {
+        return None;
+    }
+    // a·cosh(h/a) is smallest where tanh(h/a) = a/h, i.e. h/a ≈ 1.19968; above that point it
+    // increases with a, so the larger root lies in [a_min, r] (at a = r it is ≥ r).
+    let g = |a: f64| a * (h / a).cosh() - r;
+    let a_min = h / 1.199_678_640_257_734;
+    if g(a_min) > 0.0 {
+        return None;
+    }
+    let (mut lo, mut hi) = (a_min, r);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let a = 0.5 * (lo + hi);
+    Some((
+        a,
+        std::f64::consts::PI * a * (2.0 * h + a * (2.0 * h / a).sinh()),
+    ))
+}
+
 /// Parameters of [`catenoid`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Catenoid {
