@@ -137,18 +137,7 @@ pub fn history_image(
     let right = width as f64 - (0.8 * font).max(10.0);
     let mut top = if title.is_empty() { 6.0 } else { 2.0 * font };
     let bottom = height as f64 - (if x_label.is_empty() { 1.9 } else { 3.4 }) * font;
-    if !title.is_empty() {
-        draw_text(
-            &mut img,
-            title,
-            0.5 * width as f64,
-            0.4 * font,
-            1.15 * font,
-            INK,
-            HAlign::Center,
-            VAlign::Top,
-        );
-    }
+    draw_title(&mut img, title, width, font);
     let n = panels.len().max(1) as f64;
     let title_h = 1.5 * font;
     let gap = 0.5 * font;
@@ -310,18 +299,7 @@ pub fn loglog_image(
         },
         y1: height as f64 - (if x_label.is_empty() { 1.9 } else { 3.4 }) * font,
     };
-    if !title.is_empty() {
-        draw_text(
-            &mut img,
-            title,
-            0.5 * width as f64,
-            0.4 * font,
-            1.15 * font,
-            INK,
-            HAlign::Center,
-            VAlign::Top,
-        );
-    }
+    draw_title(&mut img, title, width, font);
     draw_frame(&mut img, rect, &x_axis, &y_axis, font, true);
     let fits: Vec<Option<(f64, f64)>> = series.iter().map(|s| fit_loglog(&s.x, &s.y)).collect();
     let drawn = draw_series(&mut img, rect, &x_axis, &y_axis, series, true, Some(&fits));
@@ -537,6 +515,22 @@ fn linear_ticks(lo: f64, hi: f64, target: usize) -> Vec<(f64, String)> {
             (v, s)
         })
         .collect()
+}
+
+/// The figure title, centred at the top; nothing for an empty title.
+fn draw_title(img: &mut Image, title: &str, width: u32, font: f64) {
+    if !title.is_empty() {
+        draw_text(
+            img,
+            title,
+            0.5 * width as f64,
+            0.4 * font,
+            1.15 * font,
+            INK,
+            HAlign::Center,
+            VAlign::Top,
+        );
+    }
 }
 
 /// Grid, frame, ticks and tick labels (x labels only when `x_labels`).
