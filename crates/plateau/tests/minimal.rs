@@ -207,13 +207,16 @@ fn solve_catenoid(m: usize, n: usize) -> CatenoidRun {
     );
     assert!(r.gradient_ratio <= 1e-10);
     assert!(r.area_increases.is_empty());
-    // Phases: Pinkall–Polthier first, then Newton.
+    // Phases: Pinkall–Polthier first, then Newton (normal and full steps), ending on full ones.
     let pp = r
         .history
         .iter()
         .take_while(|h| h.phase == Phase::PinkallPolthier)
         .count();
-    assert!(r.history[pp..].iter().all(|h| h.phase == Phase::Newton));
+    assert!(r.history[pp..]
+        .iter()
+        .all(|h| matches!(h.phase, Phase::Newton | Phase::NormalNewton)));
+    assert!(r.history.iter().any(|h| h.phase == Phase::Newton));
     // The boundary stays on the circles.
     for v in p.mesh.vertices().filter(|&v| p.mesh.is_boundary_vertex(v)) {
         assert_eq!(r.positions[v], p.initial[v]);

@@ -52,6 +52,7 @@ fn record_from_json(h: &serde_json::Value, k: usize) -> anyhow::Result<Iteration
     let phase = match h["phase"].as_str() {
         Some("pinkall-polthier") => Phase::PinkallPolthier,
         Some("newton") => Phase::Newton,
+        Some("normal-newton") => Phase::NormalNewton,
         other => bail!("history entry {k}: unknown phase {other:?}"),
     };
     let area = num("area")?;

@@ -163,6 +163,7 @@ pub(crate) fn phase_name(p: Phase) -> &'static str {
     match p {
         Phase::PinkallPolthier => "pinkall-polthier",
         Phase::Newton => "newton",
+        Phase::NormalNewton => "normal-newton",
         Phase::GradientDescent => "gradient-descent",
         Phase::Ncg => "ncg",
         Phase::Mcf => "mcf",

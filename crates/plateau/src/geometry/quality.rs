@@ -158,7 +158,7 @@ pub fn delaunay_flips(
 /// Positions of a uniformly subdivided surface ([`subdivide`](crate::mesh::subdivide)): coarse
 /// vertices stay, the vertex of each edge goes to the edge midpoint. Boundary vertices that must
 /// lie on a curve are moved there by the caller
-/// ([`Problem::refine`](crate::problem::Problem::refine)).
+/// ([`Problem::refine_surface`](crate::problem::Problem::refine_surface)).
 ///
 /// # Panics
 /// If `pos` does not have one entry per coarse vertex.

@@ -668,3 +668,73 @@ pub fn nonlinear_conjugate_gradient<F: FnMut(&[f64], &mut [f64]) -> f64>(
         gradient_norm: gnorm,
     })
 }
+
+/// How [`operator_cg`] ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum CgEnd {
+    /// The recursive relative residual reached the tolerance.
+    Converged,
+    /// The iteration cap was reached first; the iterate is still a descent direction.
+    MaxIterations,
+    /// $p^\top A p \le 0$ for a search direction: A is not positive definite.
+    NegativeCurvature,
+}
+
+/// The outcome of [`operator_cg`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct CgOutcome {
+    pub(crate) end: CgEnd,
+    pub(crate) iterations: usize,
+}
+
+/// Preconditioned conjugate gradients on $A x = b$ from $x = 0$, with A and the preconditioner
+/// $P^{-1}$ given as functions `apply(x, y)`: y = A x and `precondition(r, z)`: z = P⁻¹ r; stops
+/// when $\|r\|_2 \le$ `tolerance` $\cdot \|b\|_2$ (recursive residual) or after `max_iterations`.
+///
+/// # Errors
+/// Whatever `precondition` returns.
+pub(crate) fn operator_cg(
+    mut apply: impl FnMut(&[f64], &mut [f64]),
+    mut precondition: impl FnMut(&[f64], &mut [f64]) -> Result<(), SolveError>,
+    b: &[f64],
+    x: &mut [f64],
+    tolerance: f64,
+    max_iterations: usize,
+) -> Result<CgOutcome, SolveError> {
+    let n = b.len();
+    x.fill(0.0);
+    let target = tolerance * norm(b);
+    let mut r = b.to_vec();
+    let mut z = vec![0.0; n];
+    let mut q = vec![0.0; n];
+    let end = |end, iterations| Ok(CgOutcome { end, iterations });
+    if norm(&r) <= target {
+        return end(CgEnd::Converged, 0);
+    }
+    precondition(&r, &mut z)?;
+    let mut p = z.clone();
+    let mut rz = dot(&r, &z);
+    for iteration in 1..=max_iterations {
+        apply(&p, &mut q);
+        let pq = dot(&p, &q);
+        if pq.is_nan() || pq <= 0.0 {
+            return end(CgEnd::NegativeCurvature, iteration);
+        }
+        let alpha = rz / pq;
+        for i in 0..n {
+            x[i] += alpha * p[i];
+            r[i] -= alpha * q[i];
+        }
+        if norm(&r) <= target {
+            return end(CgEnd::Converged, iteration);
+        }
+        precondition(&r, &mut z)?;
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        for i in 0..n {
+            p[i] = z[i] + beta * p[i];
+        }
+    }
+    end(CgEnd::MaxIterations, max_iterations)
+}

@@ -8,10 +8,22 @@
 //! regularised against tangential drift and indefiniteness in Levenberg–Marquardt style,
 //! $(H + \mu\,L\otimes I_3)\,\delta = -\nabla\operatorname{area}$, with L the positive
 //! semidefinite cotan Laplacian of the current surface (eq. (2.7)); μ grows until the sparse
-//! Cholesky factorisation succeeds and shrinks after full steps. A backtracking line search on
-//! the area keeps the iterates monotone. The sparsity pattern is fixed between connectivity
-//! changes, so the symbolic factorisation (AMD, or nested dissection of the vertex graph on
-//! large systems) is computed once per connectivity and every step refactors numerically.
+//! Cholesky factorisations succeed and shrinks after full steps. A backtracking line search on
+//! the area keeps the iterates monotone.
+//!
+//! **Normal and tangential blocks.** Each free vertex's DOFs are taken in the frame
+//! (N, T₁, T₂) of its vertex normal. The system splits into a *normal block* (one scalar per
+//! free vertex, the cotan Laplacian's pattern) and a *tangential block* (the rest), which near a
+//! minimal surface are almost uncoupled, while the tangential block is some 10⁴ times softer
+//! (area barely changes when vertices slide along the surface). Newton's phase takes *normal
+//! steps* — the normal block alone, refactored each step, as cheap as a Pinkall–Polthier step —
+//! while the gradient is mostly normal, then *full steps*: conjugate gradients on the whole
+//! system preconditioned by the two blocks' factorisations, each followed by normal corrections
+//! with the same normal factor. The tangential factor is kept from step to step while it
+//! preconditions well. Each block's sparsity pattern is fixed between connectivity changes, so
+//! its symbolic factorisation (AMD, or nested dissection of the vertex graph on large blocks) is
+//! computed once per connectivity. The measurements behind the split are in the docs of the
+//! (private) `NewtonSystem`.
 //!
 //! **Mesh quality.** On a fixed connectivity the discrete area need not have a critical point
 //! with non-degenerate triangles near the start: on the Enneper and helicoid problems of
@@ -35,11 +47,11 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::Mat;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
+use faer::MatMut;
 use glam::DMat3;
 
-use super::mean_curvature::check_positions;
+use super::mean_curvature::{check_positions, vertex_normals};
 use super::pinkall_polthier::{
     check_degenerate, free_gradient_norm, tangent_basis, MinimalProblem, MinimalResult,
     MinimalSettings, NewtonOrdering, Phase, Run, StopReason,
@@ -47,6 +59,7 @@ use super::pinkall_polthier::{
 use super::{IterationRecord, MinimalError};
 use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
+use crate::linalg::cg::{operator_cg, CgEnd};
 use crate::linalg::nested_dissection::nested_dissection;
 use crate::linalg::{
     Cholesky, CholeskyOptions, Condition, SolveError, SymbolicCholesky, SymmetricOrdering,
@@ -60,6 +73,11 @@ fn skew(v: DVec3) -> DMat3 {
         DVec3::new(-v.z, 0.0, v.x),
         DVec3::new(v.y, -v.x, 0.0),
     )
+}
+
+/// The outer product $a b^\top$.
+fn outer(a: DVec3, b: DVec3) -> DMat3 {
+    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
 /// The 3×3 blocks $\partial^2 A/\partial x_k\partial x_j$ of the area Hessian of one triangle with
@@ -78,8 +96,8 @@ fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
         return None;
     }
     let n = c / two_area;
-    let proj = DMat3::IDENTITY - DMat3::from_cols(n * n.x, n * n.y, n * n.z);
-    let e: [DMat3; 3] = std::array::from_fn(|k| skew(x[(k + 2) % 3] - x[(k + 1) % 3]));
+    let e: [DVec3; 3] = std::array::from_fn(|k| x[(k + 2) % 3] - x[(k + 1) % 3]);
+    let u: [DVec3; 3] = std::array::from_fn(|k| e[k].cross(n));
     let nx = skew(n);
     let mut h = [[DMat3::ZERO; 3]; 3];
     for k in 0..3 {
@@ -91,7 +109,10 @@ fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
             } else {
                 0.0
             };
-            h[k][j] = nx * s - e[k] * proj * e[j] * (0.5 / two_area);
+            // [e_k]×(I − nnᵀ)[e_j]× = e_j e_kᵀ − (e_k·e_j) I + (e_k × n)(e_j × n)ᵀ.
+            let m = outer(e[j], e[k]) + outer(u[k], u[j])
+                - DMat3::from_diagonal(DVec3::splat(e[k].dot(e[j])));
+            h[k][j] = nx * s - m * (0.5 / two_area);
         }
     }
     Some(h)
@@ -185,45 +206,40 @@ pub fn area_hessian(mesh: &SurfaceMesh, pos: &Positions) -> Result<AreaHessian, 
     Ok(h)
 }
 
-/// The reduced, regularised Newton system $B^\top(H + \mu L\otimes I)B$ on the free DOFs, with its
-/// fixed pattern and symbolic factorisation.
-struct NewtonSystem {
-    hessian: AreaHessian,
-    stiffness: Vec<f64>,
-    /// Reduced DOFs per vertex and their tangent bases.
+/// One diagonal block of the Newton matrix $B^\top(H + \mu L\otimes I)B$ in per-vertex frames:
+/// its DOFs are the frame vectors `first[v] .. first[v] + k[v]` of every vertex v, numbered vertex
+/// by vertex, with the block's fixed lower-triangle pattern, symbolic factorisation and factor.
+struct Block {
+    first: Vec<usize>,
     k: Vec<usize>,
-    basis: Vec<[DVec3; 3]>,
     offset: Vec<usize>,
     n_dofs: usize,
-    k_pattern: SymbolicSparseColMat<usize>,
-    k_values: Vec<f64>,
+    pattern: SymbolicSparseColMat<usize>,
+    values: Vec<f64>,
     symbolic: Option<SymbolicCholesky>,
     factor: Option<Cholesky>,
 }
 
-impl NewtonSystem {
-    /// The system's pattern and symbolic factorisation on `mesh`; `pos` (any surface with this
-    /// connectivity) places the vertices for the nested-dissection ordering.
+impl Block {
+    /// The block's pattern and symbolic factorisation on the vertex adjacency `vertices`; `pos`
+    /// places the vertices for the nested-dissection ordering.
     fn new(
-        mesh: &SurfaceMesh,
-        conditions: &[Condition],
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+        first: Vec<usize>,
+        k: Vec<usize>,
         pos: &Positions,
         ordering: NewtonOrdering,
     ) -> Result<Self, MinimalError> {
-        let pattern = P1Pattern::new(mesh);
-        let n = mesh.n_vertices();
-        let (mut k, mut basis, mut offset) = (vec![0; n], vec![[DVec3::ZERO; 3]; n], vec![0; n]);
+        let n = k.len();
+        let mut offset = vec![0; n];
         let mut n_dofs = 0;
         for v in 0..n {
-            let (kv, b) = tangent_basis(&conditions[v]);
-            k[v] = kv;
-            basis[v] = b;
             offset[v] = n_dofs;
-            n_dofs += kv;
+            n_dofs += k[v];
         }
         // Fill-reducing ordering: geometric nested dissection of the vertex graph, each vertex's
-        // DOFs kept together (its 3×3 block is dense), on large systems; AMD on small ones,
-        // where it is as good and the dissection's overhead dominates
+        // DOFs kept together (its block is dense), on large systems; AMD on small ones, where it
+        // is as good and the dissection's overhead dominates
         // (benches/results/2026-12-14-minimal.md).
         let nd = match ordering {
             NewtonOrdering::Amd => false,
@@ -231,7 +247,7 @@ impl NewtonSystem {
             _ => n_dofs >= NESTED_DISSECTION_MIN_DOFS,
         };
         let ordering = if nd {
-            let order = nested_dissection(pattern.symbolic(), pos.as_slice())?;
+            let order = nested_dissection(vertices, pos.as_slice())?;
             SymmetricOrdering::Custom(
                 order
                     .into_iter()
@@ -242,13 +258,12 @@ impl NewtonSystem {
         } else {
             SymmetricOrdering::Amd
         };
-        // Lower triangle of the reduced pattern, column by column with sorted rows.
-        let p = pattern.symbolic();
+        // Lower triangle, column by column with sorted rows.
         let mut col_ptr = vec![0usize];
         let mut row_idx = Vec::new();
         for j in 0..n {
             for b in 0..k[j] {
-                for &i in p.row_idx_of_col_raw(j) {
+                for &i in vertices.row_idx_of_col_raw(j) {
                     if i < j || k[i] == 0 {
                         continue;
                     }
@@ -259,10 +274,10 @@ impl NewtonSystem {
             }
         }
         let nnz = row_idx.len();
-        let k_pattern = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
+        let pattern = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
         let symbolic = if n_dofs > 0 {
             Some(SymbolicCholesky::new(
-                k_pattern.as_ref(),
+                pattern.as_ref(),
                 &CholeskyOptions {
                     ordering,
                     ..CholeskyOptions::default()
@@ -271,17 +286,168 @@ impl NewtonSystem {
         } else {
             None
         };
+        Ok(Block {
+            first,
+            k,
+            offset,
+            n_dofs,
+            pattern,
+            values: vec![0.0; nnz],
+            symbolic,
+            factor: None,
+        })
+    }
+
+    /// Assembles the block of $B^\top(H + \mu L\otimes I)B$ and factors it; `Ok(false)` if it is
+    /// not positive definite.
+    fn factor(
+        &mut self,
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+        op: Operator<'_>,
+        basis: &[[DVec3; 3]],
+    ) -> Result<bool, MinimalError> {
+        let Some(symbolic) = &self.symbolic else {
+            return Ok(true);
+        };
+        let mut out = 0;
+        for j in 0..self.k.len() {
+            for b in 0..self.k[j] {
+                let tj = basis[j][self.first[j] + b];
+                for (s, &i) in vertices.col_range(j).zip(vertices.row_idx_of_col_raw(j)) {
+                    if i < j || self.k[i] == 0 {
+                        continue;
+                    }
+                    // Block (i, j) of H + μ L ⊗ I applied to the column's frame vector.
+                    let col = op.block(s) * tj;
+                    let first = if i == j { b } else { 0 };
+                    for a in first..self.k[i] {
+                        self.values[out] = basis[i][self.first[i] + a].dot(col);
+                        out += 1;
+                    }
+                }
+            }
+        }
+        debug_assert_eq!(out, self.values.len());
+        let a = SparseColMatRef::new(self.pattern.as_ref(), &self.values);
+        let r = match &mut self.factor {
+            Some(f) => f.refactor(a),
+            None => Cholesky::factor(symbolic, a).map(|f| {
+                self.factor = Some(f);
+            }),
+        };
+        match r {
+            Ok(()) => Ok(true),
+            Err(SolveError::NotPositiveDefinite { .. }) => Ok(false),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// `out[dof(v, a)] = ⟨frame vector a of v, field[v]⟩`.
+    fn gather(&self, basis: &[[DVec3; 3]], field: &[DVec3], out: &mut [f64]) {
+        for v in 0..self.k.len() {
+            for a in 0..self.k[v] {
+                out[self.offset[v] + a] = basis[v][self.first[v] + a].dot(field[v]);
+            }
+        }
+    }
+
+    /// `field[v] += Σ_a x[dof(v, a)] · frame vector a of v`.
+    fn scatter_add(&self, basis: &[[DVec3; 3]], x: &[f64], field: &mut [DVec3]) {
+        for v in 0..self.k.len() {
+            for a in 0..self.k[v] {
+                field[v] += x[self.offset[v] + a] * basis[v][self.first[v] + a];
+            }
+        }
+    }
+
+    /// `x ← K⁻¹ x` with the last factorisation.
+    fn solve_in_place(&self, x: &mut [f64]) -> Result<(), MinimalError> {
+        if let Some(f) = &self.factor {
+            f.solve_in_place(MatMut::from_column_major_slice_mut(x, self.n_dofs, 1))?;
+        }
+        Ok(())
+    }
+}
+
+/// $H + \mu\,L\otimes I_3$ on the vertex adjacency pattern: the area Hessian's blocks and the
+/// cotan stiffness values, slot by slot.
+#[derive(Clone, Copy)]
+struct Operator<'a> {
+    hessian: &'a [DMat3],
+    stiffness: &'a [f64],
+    mu: f64,
+}
+
+impl Operator<'_> {
+    fn block(&self, slot: usize) -> DMat3 {
+        self.hessian[slot] + DMat3::from_diagonal(DVec3::splat(self.mu * self.stiffness[slot]))
+    }
+}
+
+/// The Newton system $B^\top(H + \mu L\otimes I)B$ on the free DOFs (Definition 47), in a frame
+/// that separates normal from tangential motion.
+///
+/// A free vertex's frame is $(N, T_1, T_2)$ with N its vertex normal; a constrained vertex keeps
+/// the directions its condition allows. The *normal block* couples the N components of the free
+/// vertices (one scalar per vertex, the pattern of the cotan Laplacian), the *rest block* all
+/// other DOFs (two or fewer per vertex). Near a discrete minimal surface the two decouple almost
+/// completely — measured on the converged 10k-vertex catenoid, the tangential Schur complement
+/// $K_{tt} - K_{tn}K_{nn}^{-1}K_{nt}$ and $K_{tt}$ have the same extreme eigenvalues to five
+/// digits, and conjugate gradients on the whole system preconditioned by the two blocks'
+/// factorisations reach a relative residual of 1e-10 in 5 iterations — while one factorisation of
+/// the whole 3|V|-DOF system costs about three times as much as the two blocks together (its dense
+/// 3×3 vertex blocks against 1×1 and 2×2). The tangential block is ill-conditioned (its smallest
+/// eigenvalue was 7e-7 of the normal block's largest there), which is why it is solved by a
+/// factorisation and not iteratively.
+struct NewtonSystem {
+    hessian: AreaHessian,
+    stiffness: Vec<f64>,
+    basis: Vec<[DVec3; 3]>,
+    free: Vec<bool>,
+    normal: Block,
+    rest: Block,
+    /// Whether the rest block's factor is of the current linearisation and damping.
+    rest_current: bool,
+}
+
+impl NewtonSystem {
+    fn new(
+        mesh: &SurfaceMesh,
+        conditions: &[Condition],
+        pos: &Positions,
+        ordering: NewtonOrdering,
+    ) -> Result<Self, MinimalError> {
+        let pattern = P1Pattern::new(mesh);
+        let n = mesh.n_vertices();
+        let free: Vec<bool> = conditions.iter().map(|c| *c == Condition::Free).collect();
+        let basis = conditions.iter().map(|c| tangent_basis(c).1).collect();
+        let vertices = pattern.symbolic();
+        let normal = Block::new(
+            vertices,
+            vec![0; n],
+            free.iter().map(|&f| usize::from(f)).collect(),
+            pos,
+            ordering,
+        )?;
+        let rest = Block::new(
+            vertices,
+            free.iter().map(|&f| usize::from(f)).collect(),
+            conditions
+                .iter()
+                .zip(&free)
+                .map(|(c, &f)| if f { 2 } else { tangent_basis(c).0 })
+                .collect(),
+            pos,
+            ordering,
+        )?;
         Ok(NewtonSystem {
             stiffness: vec![0.0; pattern.nnz()],
             hessian: AreaHessian::zeroed(pattern),
-            k,
             basis,
-            offset,
-            n_dofs,
-            k_pattern,
-            k_values: vec![0.0; nnz],
-            symbolic,
-            factor: None,
+            free,
+            normal,
+            rest,
+            rest_current: false,
         })
     }
 
@@ -302,76 +468,187 @@ impl NewtonSystem {
         Ok(())
     }
 
-    /// Assembles $B^\top(H + \mu L\otimes I)B$ and factors it; `Ok(false)` if not positive definite.
-    fn factor(&mut self, mu: f64) -> Result<bool, MinimalError> {
-        let Some(symbolic) = &self.symbolic else {
-            return Ok(true);
-        };
-        let p = self.hessian.pattern.symbolic();
-        let mut out = 0;
-        for j in 0..self.k.len() {
-            for b in 0..self.k[j] {
-                let tj = self.basis[j][b];
-                for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
-                    if i < j || self.k[i] == 0 {
-                        continue;
-                    }
-                    // Block of H + μ L ⊗ I at (i, j) applied to the column's tangent vector.
-                    let col = self.hessian.blocks[s] * tj + mu * self.stiffness[s] * tj;
-                    let first = if i == j { b } else { 0 };
-                    for a in first..self.k[i] {
-                        self.k_values[out] = self.basis[i][a].dot(col);
-                        out += 1;
-                    }
-                }
+    /// Sets the free vertices' frames to (N, T₁, T₂) at `pos`.
+    fn set_frames(&mut self, mesh: &SurfaceMesh, pos: &Positions) -> Result<(), MinimalError> {
+        let normals = vertex_normals(mesh, pos)?;
+        for (v, n) in normals.as_slice().iter().enumerate() {
+            if self.free[v] {
+                let n = if *n == DVec3::ZERO { DVec3::X } else { *n };
+                let t = n.any_orthonormal_vector();
+                self.basis[v] = [n, t, n.cross(t)];
             }
         }
-        debug_assert_eq!(out, self.k_values.len());
-        let a = SparseColMatRef::new(self.k_pattern.as_ref(), &self.k_values);
-        let r = match &mut self.factor {
-            Some(f) => f.refactor(a),
-            None => Cholesky::factor(symbolic, a).map(|f| {
-                self.factor = Some(f);
-            }),
-        };
-        match r {
-            Ok(()) => Ok(true),
-            Err(SolveError::NotPositiveDefinite { .. }) => Ok(false),
-            Err(e) => Err(e.into()),
+        Ok(())
+    }
+
+    fn operator(&self, mu: f64) -> Operator<'_> {
+        Operator {
+            hessian: &self.hessian.blocks,
+            stiffness: &self.stiffness,
+            mu,
         }
     }
 
-    /// The displacement δ = −K⁻¹Bᵀg, expanded to one vector per vertex.
-    fn solve(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
-        let n = self.k.len();
-        let mut rhs = Mat::<f64>::zeros(self.n_dofs, 1);
-        for v in 0..n {
-            for a in 0..self.k[v] {
-                rhs[(self.offset[v] + a, 0)] = -self.basis[v][a].dot(g.as_slice()[v]);
+    /// Factors the normal block at damping `mu`; `Ok(false)` if not positive definite.
+    fn factor_normal(&mut self, mu: f64) -> Result<bool, MinimalError> {
+        let op = Operator {
+            hessian: &self.hessian.blocks,
+            stiffness: &self.stiffness,
+            mu,
+        };
+        self.normal
+            .factor(self.hessian.pattern.symbolic(), op, &self.basis)
+    }
+
+    /// Factors the rest block at damping `mu`; `Ok(false)` if not positive definite.
+    fn factor_rest(&mut self, mu: f64) -> Result<bool, MinimalError> {
+        let op = Operator {
+            hessian: &self.hessian.blocks,
+            stiffness: &self.stiffness,
+            mu,
+        };
+        let ok = self
+            .rest
+            .factor(self.hessian.pattern.symbolic(), op, &self.basis)?;
+        self.rest_current = ok;
+        Ok(ok)
+    }
+
+    /// The 2-norms of the normal and the rest components of a gradient.
+    fn split_norms(&self, g: &VertexData<DVec3>) -> (f64, f64) {
+        let mut n = vec![0.0; self.normal.n_dofs];
+        let mut r = vec![0.0; self.rest.n_dofs];
+        self.normal.gather(&self.basis, g.as_slice(), &mut n);
+        self.rest.gather(&self.basis, g.as_slice(), &mut r);
+        let norm = |x: &[f64]| x.iter().map(|a| a * a).sum::<f64>().sqrt();
+        (norm(&n), norm(&r))
+    }
+
+    /// The normal Newton step: δ = −N K_nn⁻¹ Nᵀg on the free vertices, zero elsewhere.
+    fn normal_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
+        let mut x = vec![0.0; self.normal.n_dofs];
+        self.normal.gather(&self.basis, g.as_slice(), &mut x);
+        x.iter_mut().for_each(|a| *a = -*a);
+        self.normal.solve_in_place(&mut x)?;
+        let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
+        self.normal
+            .scatter_add(&self.basis, &x, delta.as_mut_slice());
+        Ok(delta)
+    }
+
+    /// The full Newton step δ = −B K⁻¹ Bᵀg by conjugate gradients on K preconditioned by the
+    /// two blocks' factorisations, to the relative residual `tolerance` (or `max_iterations`).
+    fn full_step(
+        &self,
+        g: &VertexData<DVec3>,
+        mu: f64,
+        tolerance: f64,
+        max_iterations: usize,
+    ) -> Result<FullStep, MinimalError> {
+        let (nn, nr) = (self.normal.n_dofs, self.rest.n_dofs);
+        let nv = g.len();
+        let op = self.operator(mu);
+        let p = self.hessian.pattern.symbolic();
+        let mut d = vec![DVec3::ZERO; nv];
+        let mut kd = vec![DVec3::ZERO; nv];
+        let apply = |x: &[f64], y: &mut [f64]| {
+            d.fill(DVec3::ZERO);
+            self.normal.scatter_add(&self.basis, &x[..nn], &mut d);
+            self.rest.scatter_add(&self.basis, &x[nn..], &mut d);
+            kd.fill(DVec3::ZERO);
+            for (j, &dj) in d.iter().enumerate() {
+                if dj == DVec3::ZERO {
+                    continue;
+                }
+                for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
+                    kd[i] += op.block(s) * dj;
+                }
             }
+            let (yn, yr) = y.split_at_mut(nn);
+            self.normal.gather(&self.basis, &kd, yn);
+            self.rest.gather(&self.basis, &kd, yr);
+        };
+        let precondition = |r: &[f64], z: &mut [f64]| -> Result<(), SolveError> {
+            z.copy_from_slice(r);
+            let (zn, zr) = z.split_at_mut(nn);
+            for (block, part) in [(&self.normal, zn), (&self.rest, zr)] {
+                if let Some(f) = &block.factor {
+                    f.solve_in_place(MatMut::from_column_major_slice_mut(part, block.n_dofs, 1))?;
+                }
+            }
+            Ok(())
+        };
+        let mut b = vec![0.0; nn + nr];
+        {
+            let (bn, br) = b.split_at_mut(nn);
+            self.normal.gather(&self.basis, g.as_slice(), bn);
+            self.rest.gather(&self.basis, g.as_slice(), br);
         }
-        if let Some(f) = &self.factor {
-            f.solve_in_place(rhs.as_mut())?;
+        b.iter_mut().for_each(|a| *a = -*a);
+        let mut x = vec![0.0; nn + nr];
+        let out = operator_cg(apply, precondition, &b, &mut x, tolerance, max_iterations)?;
+        if out.end == CgEnd::NegativeCurvature {
+            return Ok(FullStep::NegativeCurvature);
         }
-        Ok((0..n)
-            .map(|v| {
-                (0..self.k[v])
-                    .map(|a| rhs[(self.offset[v] + a, 0)] * self.basis[v][a])
-                    .sum()
-            })
-            .collect())
+        let mut delta = VertexData::filled(nv, DVec3::ZERO);
+        self.normal
+            .scatter_add(&self.basis, &x[..nn], delta.as_mut_slice());
+        self.rest
+            .scatter_add(&self.basis, &x[nn..], delta.as_mut_slice());
+        Ok(FullStep::Direction {
+            delta,
+            iterations: out.iterations,
+            converged: out.end == CgEnd::Converged,
+        })
     }
 }
 
+/// The outcome of [`NewtonSystem::full_step`].
+enum FullStep {
+    /// A descent direction (every conjugate-gradient iterate of an SPD system is one).
+    Direction {
+        delta: VertexData<DVec3>,
+        iterations: usize,
+        converged: bool,
+    },
+    /// The damped system is not positive definite along some direction.
+    NegativeCurvature,
+}
+
 /// Systems with at least this many free DOFs are ordered by nested dissection, smaller ones by AMD.
-const NESTED_DISSECTION_MIN_DOFS: usize = 30_000;
+const NESTED_DISSECTION_MIN_DOFS: usize = 5_000;
 
 /// Largest damping tried before the Newton system is declared indefinite.
 const MAX_DAMPING: f64 = 1e8;
 /// Smallest damping: below it μ L is lost in round-off against H.
 const MIN_DAMPING: f64 = 1e-12;
+/// A step is a normal step while the normal part of the gradient exceeds this multiple of the
+/// rest (and each normal step at least halves it).
+const NORMAL_STAGE_RATIO: f64 = 1.0;
+/// Conjugate-gradient iterations per full step before the rest block is refactored at the
+/// current surface (its factor is otherwise kept from step to step as a preconditioner).
+const REFACTOR_ITERATIONS: usize = 12;
+/// Conjugate-gradient iteration cap per full step.
+const MAX_CG_ITERATIONS: usize = 200;
+
+/// Which steps the Newton phase takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Stage {
+    /// Motion along the vertex normals only (one scalar per free vertex).
+    Normal,
+    /// All free DOFs.
+    Full,
+}
 
 /// Damped Newton steps on the area until converged, out of iterations, or the line search fails.
+///
+/// First *normal* steps, $\delta = -N K_{nn}^{-1} N^\top\nabla\operatorname{area}$ with fresh
+/// normals each step (one scalar factorisation each, as cheap as a Pinkall–Polthier step), while
+/// the gradient is mostly normal; then *full* steps on all free DOFs by conjugate gradients
+/// preconditioned with the normal and the tangential block (see [`NewtonSystem`]), the frames and
+/// the tangential factor kept while they keep the iteration count low. The conjugate-gradient
+/// tolerance is the current gradient ratio (at most 1e-2), which keeps Newton's quadratic
+/// convergence.
 fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
     if !run.running() {
         return Ok(NewtonEnd::Done(None));
@@ -387,68 +664,84 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
         run.settings.newton_ordering,
     )?;
     let mut mu = run.settings.initial_damping.max(MIN_DAMPING);
+    let mut stage = Stage::Normal;
+    let mut last_normal = f64::INFINITY;
     let mut stop = None;
-    while run.running() {
+    let result = loop {
+        if !run.running() {
+            break Ok(NewtonEnd::Done(stop));
+        }
         let iteration = run.iterations() + 1;
         sys.linearise(mesh, &run.m, iteration)?;
+        let g = geometry::area_gradient(mesh, &run.m);
+        sys.set_frames(mesh, &run.m)?;
+        let (gn, gr) = sys.split_norms(&g);
+        // Normal steps while the gradient is mostly normal and they keep at least halving it.
+        stage = if gn > NORMAL_STAGE_RATIO * gr
+            && !(stage == Stage::Normal && gn > 0.5 * last_normal)
+        {
+            Stage::Normal
+        } else {
+            Stage::Full
+        };
+        last_normal = gn;
         let mut indefinite = false;
-        while !sys.factor(mu)? {
-            indefinite = true;
-            mu *= 2.0;
+        let delta = loop {
             if mu > MAX_DAMPING {
                 run.newton_seconds += t0.elapsed().as_secs_f64();
                 return Err(MinimalError::Indefinite { iteration, mu });
             }
-        }
-        let g = geometry::area_gradient(mesh, &run.m);
-        let delta = sys.solve(&g)?;
-        let slope: f64 = g
-            .as_slice()
-            .iter()
-            .zip(delta.as_slice())
-            .map(|(a, b)| a.dot(*b))
-            .sum();
-        // The area change is computed triangle by triangle from the displacement
-        // (`area_change`), accurate to round-off of the change itself; below this predicted
-        // decrease even that is noise, and the gradient norm is the merit function.
-        let resolvable = -slope > 1e3 * f64::EPSILON * area_change_scale(mesh, &run.m, &delta);
-        let mut t = 1.0;
-        let mut accepted = None;
-        for _ in 0..40 {
-            let trial: Positions = run
-                .m
-                .as_slice()
-                .iter()
-                .zip(delta.as_slice())
-                .map(|(x, d)| *x + t * *d)
-                .collect();
-            let ok_shape =
-                geometry::degenerate_faces(mesh, &trial, run.settings.degenerate_tolerance)
-                    .is_empty();
-            if ok_shape {
-                let good = if resolvable {
-                    area_change(mesh, &run.m, &delta, t) <= 1e-4 * t * slope // Armijo
-                } else {
-                    let gt = geometry::area_gradient(mesh, &trial);
-                    free_gradient_norm(&problem.conditions, &gt) < run.gradient_norm
-                };
-                if good {
-                    accepted = Some(trial);
-                    break;
+            if !sys.factor_normal(mu)? {
+                indefinite = true;
+                mu *= 2.0;
+                continue;
+            }
+            if stage == Stage::Normal {
+                break sys.normal_step(&g)?;
+            }
+            if !sys.rest_current && !sys.factor_rest(mu)? {
+                indefinite = true;
+                mu *= 2.0;
+                continue;
+            }
+            let tolerance = run.ratio().clamp(1e-14, 1e-2);
+            match sys.full_step(&g, mu, tolerance, MAX_CG_ITERATIONS)? {
+                FullStep::NegativeCurvature => {
+                    indefinite = true;
+                    mu *= 2.0;
+                    sys.rest_current = false;
+                }
+                FullStep::Direction {
+                    delta,
+                    iterations,
+                    converged,
+                } => {
+                    // Keep the tangential factor for the next step while it preconditions well.
+                    sys.rest_current = converged && iterations <= REFACTOR_ITERATIONS;
+                    break delta;
                 }
             }
-            t *= 0.5;
-        }
-        let Some(trial) = accepted else {
-            stop = Some(StopReason::LineSearchFailed);
-            break;
         };
-        run.accept(trial, Phase::Newton, None, Some(mu))?;
-        mu = if t == 1.0 {
+        let Some((trial, t)) = line_search(run, mesh, &g, &delta) else {
+            stop = Some(StopReason::LineSearchFailed);
+            break Ok(NewtonEnd::Done(stop));
+        };
+        let trial = if stage == Stage::Full {
+            normal_correction(run, mesh, &sys, trial)?
+        } else {
+            trial
+        };
+        let phase = match stage {
+            Stage::Normal => Phase::NormalNewton,
+            Stage::Full => Phase::Newton,
+        };
+        run.accept(trial, phase, None, Some(mu))?;
+        let new_mu = if t == 1.0 {
             (mu * 0.1).max(MIN_DAMPING)
         } else {
             mu * 4.0
         };
+        mu = new_mu;
         // Damped or regularised steps in a row (a backtracked line search, or a Hessian that
         // needed more damping to be positive definite): Newton is crawling, typically towards
         // collapsing triangles; if the connectivity is no longer Delaunay, flip first.
@@ -462,12 +755,101 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
             && !run.converged()
             && !geometry::non_delaunay_edges(mesh, &run.m, FLIP_CHECK_TOLERANCE).is_empty()
         {
-            run.newton_seconds += t0.elapsed().as_secs_f64();
-            return Ok(NewtonEnd::NeedsFlip);
+            break Ok(NewtonEnd::NeedsFlip);
+        }
+    };
+    run.newton_seconds += t0.elapsed().as_secs_f64();
+    result
+}
+
+/// After a full step $x_1$: normal steps $x_{k+1} = x_k - N K_{nn}^{-1}N^\top\nabla\operatorname{area}(x_k)$
+/// with the step's own normal factorisation, each kept if it lowers the free gradient norm. A long
+/// tangential step leaves the vertices off the surface by about κ|δ|²/2, which shows as a normal
+/// gradient; this removes most of it for the price of a back-substitution.
+fn normal_correction(
+    run: &Run<'_>,
+    mesh: &SurfaceMesh,
+    sys: &NewtonSystem,
+    x1: Positions,
+) -> Result<Positions, MinimalError> {
+    let conditions = &run.problem.conditions;
+    let mut x = x1;
+    let mut g = geometry::area_gradient(mesh, &x);
+    let mut norm = free_gradient_norm(conditions, &g);
+    for _ in 0..MAX_CORRECTIONS {
+        let delta = sys.normal_step(&g)?;
+        let next: Positions = x
+            .as_slice()
+            .iter()
+            .zip(delta.as_slice())
+            .map(|(x, d)| *x + *d)
+            .collect();
+        if !geometry::degenerate_faces(mesh, &next, run.settings.degenerate_tolerance).is_empty()
+            || area_change(mesh, &x, &delta, 1.0)
+                > 1e3 * f64::EPSILON * area_change_scale(mesh, &x, &delta)
+        {
+            break;
+        }
+        let g_next = geometry::area_gradient(mesh, &next);
+        let norm_next = free_gradient_norm(conditions, &g_next);
+        if norm_next.is_nan() || norm_next >= norm {
+            break;
+        }
+        let gain = norm_next / norm;
+        (x, g, norm) = (next, g_next, norm_next);
+        if gain > 0.5 {
+            break;
         }
     }
-    run.newton_seconds += t0.elapsed().as_secs_f64();
-    Ok(NewtonEnd::Done(stop))
+    Ok(x)
+}
+
+/// Normal corrections after a full step, at most (each must lower the free gradient norm; they
+/// stop once one gains less than a factor 2).
+const MAX_CORRECTIONS: usize = 3;
+
+/// Backtracking from the full step δ: the first t = 1, ½, ¼, … whose surface has no degenerate
+/// face and satisfies the Armijo condition on the area (or, where the predicted decrease is below
+/// round-off, lowers the free gradient norm). `None` after 40 halvings.
+fn line_search(
+    run: &Run<'_>,
+    mesh: &SurfaceMesh,
+    g: &VertexData<DVec3>,
+    delta: &VertexData<DVec3>,
+) -> Option<(Positions, f64)> {
+    let slope: f64 = g
+        .as_slice()
+        .iter()
+        .zip(delta.as_slice())
+        .map(|(a, b)| a.dot(*b))
+        .sum();
+    // The area change is computed triangle by triangle from the displacement (`area_change`),
+    // accurate to round-off of the change itself; below this predicted decrease even that is
+    // noise, and the gradient norm is the merit function.
+    let resolvable = -slope > 1e3 * f64::EPSILON * area_change_scale(mesh, &run.m, delta);
+    let mut t = 1.0;
+    for _ in 0..40 {
+        let trial: Positions = run
+            .m
+            .as_slice()
+            .iter()
+            .zip(delta.as_slice())
+            .map(|(x, d)| *x + t * *d)
+            .collect();
+        if geometry::degenerate_faces(mesh, &trial, run.settings.degenerate_tolerance).is_empty() {
+            let good = if resolvable {
+                area_change(mesh, &run.m, delta, t) <= 1e-4 * t * slope // Armijo
+            } else {
+                let gt = geometry::area_gradient(mesh, &trial);
+                free_gradient_norm(&run.problem.conditions, &gt) < run.gradient_norm
+            };
+            if good {
+                return Some((trial, t));
+            }
+        }
+        t *= 0.5;
+    }
+    None
 }
 
 /// $\operatorname{area}(x + t\delta) - \operatorname{area}(x)$ summed over triangles, each term
@@ -594,20 +976,24 @@ fn solve_level<'a>(
     let mut run = Run::start(problem, settings)?;
     run.observer = Box::new(observer);
     let mut slow = 0;
-    run.pinkall_polthier_phase(|h| {
-        if !settings.newton {
-            return false;
-        }
-        let last = &h[h.len() - 1];
-        if h.len() >= 2
-            && last.gradient_ratio > settings.stall_factor * h[h.len() - 2].gradient_ratio
-        {
-            slow += 1;
-        } else {
-            slow = 0;
-        }
-        last.gradient_ratio <= settings.switch_ratio || slow >= settings.stall_steps
-    })?;
+    // A switch ratio of 1 or more means Newton from the start.
+    let newton_at_once = settings.newton && settings.switch_ratio >= 1.0;
+    if !newton_at_once {
+        run.pinkall_polthier_phase(|h| {
+            if !settings.newton {
+                return false;
+            }
+            let last = &h[h.len() - 1];
+            if h.len() >= 2
+                && last.gradient_ratio > settings.stall_factor * h[h.len() - 2].gradient_ratio
+            {
+                slow += 1;
+            } else {
+                slow = 0;
+            }
+            last.gradient_ratio <= settings.switch_ratio || slow >= settings.stall_steps
+        })?;
+    }
     let mut stop = None;
     if settings.newton {
         for _ in 0..=MAX_FLIP_ROUNDS {
