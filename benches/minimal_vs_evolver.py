@@ -6,7 +6,8 @@ For each size MxN (vertices per circle x rows of quads; the mesh has M·(N+1) ve
   1. `plateau generate cylinder --m M --n N` writes the initial mesh (OBJ); benches/obj_to_fe.py
      turns it into an Evolver datafile with the boundary vertices and edges fixed.
   2. plateau: `plateau solve` on a problem file whose initial surface is that mesh, run to the
-     true discrete minimum (max free area gradient ≤ 1e-10 of its initial value).
+     true discrete minimum (max free area gradient ≤ 1e-10 of its initial value), with
+     `method = PLATEAU_METHOD` (default "newton").
   3. Evolver: `hessian_seek`, then `hessian` steps (normal motion, Evolver's default
      hessian_normal) with check_increase on, until a step lowers the area by less than 1e-15 of
      itself: Evolver's end point.
@@ -44,6 +45,9 @@ HERE = Path(__file__).resolve().parent
 CG_MAX_V = int(os.environ.get("EVOLVER_CG_MAX_V", "20000"))
 CG_CAP = float(os.environ.get("EVOLVER_CG_CAP", "60"))
 FULL_CAP = float(os.environ.get("EVOLVER_FULL_CAP", "900"))
+# plateau's method: "newton" (normal and full Newton steps from the start, the fastest) or
+# "pinkall-polthier" (Algorithm 55, then the Newton finish).
+METHOD = os.environ.get("PLATEAU_METHOD", "newton")
 
 PROBLEM = """# the catenoid problem of Problem::default_catenoid(), initial surface read from a file
 name = "catenoid-{tag}"
@@ -56,7 +60,7 @@ condition = "fixed"
 curve = {{ type = "circle", center = [0, 0, 0.5], normal = [0, 0, 1], radius = 1.0 }}
 condition = "fixed"
 [solver]
-method = "pinkall-polthier"
+method = "{method}"
 max_iterations = 1000
 tolerance = 1e-10
 """
@@ -172,7 +176,7 @@ def main():
         fe = d / "cylinder.fe"
         if not fe.exists():
             run([sys.executable, str(HERE / "obj_to_fe.py"), str(mesh), str(fe), "--fix-boundary"])
-        (d / "problem.toml").write_text(PROBLEM.format(tag=tag, mesh="cylinder.obj"))
+        (d / "problem.toml").write_text(PROBLEM.format(tag=tag, mesh="cylinder.obj", method=METHOD))
         V0, F = read_obj(mesh)
         free = free_vertices(F, len(V0))
         _, G0 = area_and_gradient(V0, F)

@@ -37,7 +37,7 @@ tmp=$(mktemp)
   echo "- Machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), $(free -h | awk '/Mem:/{print $2}') RAM; load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "- Commit: \`$(git rev-parse --short HEAD)\`$(git diff --quiet HEAD -- crates || echo ' (with uncommitted changes under crates/)')"
   echo "- Evolver: $(evolver -V 2>/dev/null | head -1) ($(readlink -f "$(command -v evolver)"))"
-  echo "- plateau: \`$PLATEAU\` ($("$PLATEAU" --version))"
+  echo "- plateau: \`$PLATEAU\` ($("$PLATEAU" --version)), method \`${PLATEAU_METHOD:-newton}\`"
   echo
   "$VENV/bin/python" benches/minimal_vs_evolver.py "$PLATEAU" "$WORK" "$REPS" "${SIZES[@]}"
   echo

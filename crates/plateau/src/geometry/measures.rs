@@ -217,10 +217,17 @@ pub fn vertex_angle_defects(mesh: &SurfaceMesh, pos: &Positions) -> VertexData<f
 
 /// The smallest interior angle over all triangles, in radians (`None` for a mesh without faces).
 pub fn min_angle(mesh: &SurfaceMesh, pos: &Positions) -> Option<f64> {
-    face_angles(mesh, pos)
-        .as_slice()
-        .iter()
-        .flat_map(|a| a.iter().copied())
+    // A triangle's smallest angle is opposite its shortest edge: one atan2 per face.
+    mesh.faces()
+        .map(|f| {
+            let c = corners(mesh, pos, f);
+            let opposite = |k: usize| (c[(k + 2) % 3] - c[(k + 1) % 3]).length_squared();
+            let k = (0..3)
+                .min_by(|&a, &b| opposite(a).total_cmp(&opposite(b)))
+                .unwrap_or(0);
+            let (u, v) = (c[(k + 1) % 3] - c[k], c[(k + 2) % 3] - c[k]);
+            u.cross(v).length().atan2(u.dot(v))
+        })
         .min_by(f64::total_cmp)
 }
 
@@ -492,6 +499,16 @@ mod tests {
         let (m, p) = test_util::grid(4, 4, 0.0, 0.0, 1);
         assert!((min_angle(&m, &p).unwrap() - PI / 4.0).abs() < 1e-15);
         assert!((mesh_size(&m, &p) - 2f64.sqrt() / 4.0).abs() < 1e-15);
+        // On a jittered, lifted grid it is the smallest of all the corner angles.
+        let (m, p) = test_util::grid(7, 5, 0.35, 0.4, 3);
+        let all = face_angles(&m, &p)
+            .as_slice()
+            .iter()
+            .flatten()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        assert!(all < PI / 4.0 - 0.05);
+        assert!((min_angle(&m, &p).unwrap() - all).abs() < 1e-15);
     }
 
     #[test]

@@ -406,8 +406,10 @@ struct NewtonSystem {
     free: Vec<bool>,
     normal: Block,
     rest: Block,
-    /// Whether the rest block's factor is of the current linearisation and damping.
+    /// Whether the rest block's factor may be kept as a preconditioner for the next full step.
     rest_current: bool,
+    /// The same for the normal block.
+    normal_current: bool,
 }
 
 impl NewtonSystem {
@@ -448,6 +450,7 @@ impl NewtonSystem {
             normal,
             rest,
             rest_current: false,
+            normal_current: false,
         })
     }
 
@@ -489,29 +492,40 @@ impl NewtonSystem {
         }
     }
 
-    /// Factors the normal block at damping `mu`; `Ok(false)` if not positive definite.
-    fn factor_normal(&mut self, mu: f64) -> Result<bool, MinimalError> {
+    /// Factors the normal block (if `normal`) and the rest block (if `rest`) at damping `mu`,
+    /// the two in parallel; `Ok(false)` if one is not positive definite.
+    fn factor(&mut self, mu: f64, normal: bool, rest: bool) -> Result<bool, MinimalError> {
         let op = Operator {
             hessian: &self.hessian.blocks,
             stiffness: &self.stiffness,
             mu,
         };
-        self.normal
-            .factor(self.hessian.pattern.symbolic(), op, &self.basis)
-    }
-
-    /// Factors the rest block at damping `mu`; `Ok(false)` if not positive definite.
-    fn factor_rest(&mut self, mu: f64) -> Result<bool, MinimalError> {
-        let op = Operator {
-            hessian: &self.hessian.blocks,
-            stiffness: &self.stiffness,
-            mu,
-        };
-        let ok = self
-            .rest
-            .factor(self.hessian.pattern.symbolic(), op, &self.basis)?;
-        self.rest_current = ok;
-        Ok(ok)
+        let vertices = self.hessian.pattern.symbolic();
+        let basis = &self.basis;
+        let (n, r) = rayon::join(
+            || {
+                if normal {
+                    self.normal.factor(vertices, op, basis)
+                } else {
+                    Ok(true)
+                }
+            },
+            || {
+                if rest {
+                    self.rest.factor(vertices, op, basis)
+                } else {
+                    Ok(true)
+                }
+            },
+        );
+        let (n, r) = (n?, r?);
+        if normal {
+            self.normal_current = n;
+        }
+        if rest {
+            self.rest_current = r;
+        }
+        Ok(n && r)
     }
 
     /// The 2-norms of the normal and the rest components of a gradient.
@@ -571,12 +585,14 @@ impl NewtonSystem {
         let precondition = |r: &[f64], z: &mut [f64]| -> Result<(), SolveError> {
             z.copy_from_slice(r);
             let (zn, zr) = z.split_at_mut(nn);
-            for (block, part) in [(&self.normal, zn), (&self.rest, zr)] {
-                if let Some(f) = &block.factor {
-                    f.solve_in_place(MatMut::from_column_major_slice_mut(part, block.n_dofs, 1))?;
+            let solve = |block: &Block, part: &mut [f64]| match &block.factor {
+                Some(f) => {
+                    f.solve_in_place(MatMut::from_column_major_slice_mut(part, block.n_dofs, 1))
                 }
-            }
-            Ok(())
+                None => Ok(()),
+            };
+            let (a, b) = rayon::join(|| solve(&self.normal, zn), || solve(&self.rest, zr));
+            a.and(b)
         };
         let mut b = vec![0.0; nn + nr];
         {
@@ -624,12 +640,21 @@ const MAX_DAMPING: f64 = 1e8;
 const MIN_DAMPING: f64 = 1e-12;
 /// A step is a normal step while the normal part of the gradient exceeds this multiple of the
 /// rest (and each normal step at least halves it).
-const NORMAL_STAGE_RATIO: f64 = 1.0;
-/// Conjugate-gradient iterations per full step before the rest block is refactored at the
-/// current surface (its factor is otherwise kept from step to step as a preconditioner).
+const NORMAL_STAGE_RATIO: f64 = 10.0;
+/// Conjugate-gradient iterations per full step above which both blocks are refactored at the
+/// next full step (their factors are otherwise kept from step to step as preconditioners).
 const REFACTOR_ITERATIONS: usize = 12;
 /// Conjugate-gradient iteration cap per full step.
 const MAX_CG_ITERATIONS: usize = 200;
+
+/// The relative residual to which a full step's linear system is solved at gradient ratio `r`
+/// with target ratio `tol`: r itself (which keeps Newton's convergence quadratic, the new ratio
+/// being about η r + C r²), but never below 0.1 tol / r, which already puts the solve's share
+/// η r of the next ratio at a tenth of the target; at most 1e-2.
+fn cg_tolerance(r: f64, tol: f64) -> f64 {
+    let enough = if r > 0.0 { 0.1 * tol / r } else { 1e-2 };
+    r.max(enough).clamp(1e-14, 1e-2)
+}
 
 /// Which steps the Newton phase takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -647,8 +672,7 @@ enum Stage {
 /// the gradient is mostly normal; then *full* steps on all free DOFs by conjugate gradients
 /// preconditioned with the normal and the tangential block (see [`NewtonSystem`]), the frames and
 /// the tangential factor kept while they keep the iteration count low. The conjugate-gradient
-/// tolerance is the current gradient ratio (at most 1e-2), which keeps Newton's quadratic
-/// convergence.
+/// tolerance is [`cg_tolerance`].
 fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
     if !run.running() {
         return Ok(NewtonEnd::Done(None));
@@ -691,24 +715,28 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
                 run.newton_seconds += t0.elapsed().as_secs_f64();
                 return Err(MinimalError::Indefinite { iteration, mu });
             }
-            if !sys.factor_normal(mu)? {
+            // A normal step needs the normal block at this surface; a full step refactors a
+            // block only when its old factor stopped preconditioning well.
+            let normal = stage == Stage::Normal || !sys.normal_current;
+            let rest = stage == Stage::Full && !sys.rest_current;
+            if !sys.factor(mu, normal, rest)? {
                 indefinite = true;
                 mu *= 2.0;
+                sys.normal_current = false;
+                sys.rest_current = false;
                 continue;
             }
             if stage == Stage::Normal {
+                // The next full step refactors the normal block at its own surface.
+                sys.normal_current = false;
                 break sys.normal_step(&g)?;
             }
-            if !sys.rest_current && !sys.factor_rest(mu)? {
-                indefinite = true;
-                mu *= 2.0;
-                continue;
-            }
-            let tolerance = run.ratio().clamp(1e-14, 1e-2);
+            let tolerance = cg_tolerance(run.ratio(), run.settings.tolerance);
             match sys.full_step(&g, mu, tolerance, MAX_CG_ITERATIONS)? {
                 FullStep::NegativeCurvature => {
                     indefinite = true;
                     mu *= 2.0;
+                    sys.normal_current = false;
                     sys.rest_current = false;
                 }
                 FullStep::Direction {
@@ -717,7 +745,9 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
                     converged,
                 } => {
                     // Keep the tangential factor for the next step while it preconditions well.
-                    sys.rest_current = converged && iterations <= REFACTOR_ITERATIONS;
+                    let keep = converged && iterations <= REFACTOR_ITERATIONS;
+                    sys.rest_current &= keep;
+                    sys.normal_current &= keep;
                     break delta;
                 }
             }
