@@ -97,6 +97,34 @@ mod direct {
     }
 
     #[test]
+    fn single_precision_factor_solves_to_single_precision() {
+        // The f32 factor (a preconditioner) solves to ~1e-7 relative, not to ~1e-15: it really
+        // is stored in single precision, and still refactors with new values.
+        let (a, pts) = interior_laplacian(14, 4);
+        let b = random_mat(a.nrows(), 2, 4);
+        let expected = dense_solve(&a, &b);
+        let scale = (0..expected.nrows())
+            .flat_map(|i| (0..2).map(move |j| (i, j)))
+            .map(|(i, j)| expected[(i, j)].abs())
+            .fold(0.0, f64::max);
+        for opts in ordering_variants(&a, &pts) {
+            let sym = SymbolicCholesky::new(a.symbolic(), &opts).unwrap();
+            let mut chol = Cholesky::factor_single(&sym, a.as_ref()).unwrap();
+            for round in 0..2 {
+                let mut x = b.clone();
+                chol.solve_in_place(x.as_mut()).unwrap();
+                let err = (0..x.nrows())
+                    .flat_map(|i| (0..2).map(move |j| (i, j)))
+                    .map(|(i, j)| (x[(i, j)] - expected[(i, j)]).abs())
+                    .fold(0.0, f64::max)
+                    / scale;
+                assert!(err < 1e-5 && err > 1e-12, "round {round}: {err:e}");
+                chol.refactor(a.as_ref()).unwrap();
+            }
+        }
+    }
+
+    #[test]
     fn lower_triangle_storage_gives_the_same_solution() {
         let (a, _) = interior_laplacian(8, 4);
         let mut col_ptr = vec![0];

@@ -15,7 +15,7 @@
 
 use std::sync::Arc;
 
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
 use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky as fc;
@@ -74,7 +74,6 @@ struct SymbolicInner {
     /// Fingerprint of the analysed lower-triangle row indices.
     row_hash: u64,
     par: Par,
-    numeric_req: StackReq,
 }
 
 /// The symbolic analysis of a sparse Cholesky factorisation: ordering, elimination tree and
@@ -158,7 +157,6 @@ impl SymbolicCholesky {
                 )?
             }
         };
-        let numeric_req = faer.factorize_numeric_llt_scratch::<f64>(options.par, Spec::default());
         let (col_ptr, row_hash) = lower_pattern(pattern);
         Ok(SymbolicCholesky {
             inner: Arc::new(SymbolicInner {
@@ -167,7 +165,6 @@ impl SymbolicCholesky {
                 col_ptr,
                 row_hash,
                 par: options.par,
-                numeric_req,
             }),
         })
     }
@@ -261,18 +258,83 @@ fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError
     Ok(inv)
 }
 
+/// The floating-point type of a numeric factor: `f64`, or `f32` for a preconditioner (half the
+/// memory traffic, relative accuracy about 6e-8 · cond(A)). Matrices and right-hand sides are
+/// always `f64`; an `f32` factor converts them.
+pub trait FactorScalar:
+    faer::traits::ComplexField + Copy + Default + Send + Sync + 'static
+{
+    /// `a` with its values in this type: `a` itself for `f64`, else rounded into `buf`.
+    fn native<'a>(
+        a: SparseColMatRef<'a, usize, f64>,
+        buf: &'a mut Vec<Self>,
+    ) -> SparseColMatRef<'a, usize, Self>;
+    /// Solves with `llt` in place on `rhs` (through a copy in this type unless `f64`).
+    fn solve(
+        llt: fc::LltRef<'_, usize, Self>,
+        rhs: MatMut<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    );
+}
+
+impl FactorScalar for f64 {
+    fn native<'a>(
+        a: SparseColMatRef<'a, usize, f64>,
+        _: &'a mut Vec<f64>,
+    ) -> SparseColMatRef<'a, usize, f64> {
+        a
+    }
+    fn solve(
+        llt: fc::LltRef<'_, usize, f64>,
+        rhs: MatMut<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
+        llt.solve_in_place_with_conj(Conj::No, rhs, par, stack);
+    }
+}
+
+impl FactorScalar for f32 {
+    fn native<'a>(
+        a: SparseColMatRef<'a, usize, f64>,
+        buf: &'a mut Vec<f32>,
+    ) -> SparseColMatRef<'a, usize, f32> {
+        buf.clear();
+        buf.extend(a.val().iter().map(|&x| x as f32));
+        SparseColMatRef::new(a.symbolic(), buf)
+    }
+    fn solve(
+        llt: fc::LltRef<'_, usize, f32>,
+        mut rhs: MatMut<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
+        let (n, k) = (rhs.nrows(), rhs.ncols());
+        let mut x = faer::Mat::<f32>::from_fn(n, k, |i, j| rhs[(i, j)] as f32);
+        llt.solve_in_place_with_conj(Conj::No, x.as_mut(), par, stack);
+        for j in 0..k {
+            for i in 0..n {
+                rhs[(i, j)] = f64::from(x[(i, j)]);
+            }
+        }
+    }
+}
+
 /// A numeric sparse Cholesky factorisation $P A P^\top = L L^\top$ built on a
-/// [`SymbolicCholesky`]. Shape n×n; the matrix must be symmetric positive definite, and only its
-/// lower triangle is read.
-pub struct Cholesky {
+/// [`SymbolicCholesky`], stored in precision `T` (see [`FactorScalar`]). Shape n×n; the matrix
+/// must be symmetric positive definite, and only its lower triangle is read.
+pub struct Cholesky<T: FactorScalar = f64> {
     symbolic: SymbolicCholesky,
-    values: Vec<f64>,
+    values: Vec<T>,
+    /// The matrix values rounded to `T` (empty for `f64`, which reads the input directly).
+    matrix: Vec<T>,
     workspace: MemBuffer,
     /// `None` while the factor is valid; the error of the last failed factorisation otherwise.
     failed: Option<SolveError>,
 }
 
-impl std::fmt::Debug for Cholesky {
+impl<T: FactorScalar> std::fmt::Debug for Cholesky<T> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Cholesky")
             .field("symbolic", &self.symbolic)
@@ -293,12 +355,39 @@ impl Cholesky {
         symbolic: &SymbolicCholesky,
         a: SparseColMatRef<'_, usize, f64>,
     ) -> Result<Self, SolveError> {
-        let values = factor_values(symbolic)?;
-        let workspace =
-            MemBuffer::try_new(symbolic.inner.numeric_req).map_err(|_| SolveError::OutOfMemory)?;
+        Cholesky::factor_in(symbolic, a)
+    }
+}
+
+impl Cholesky<f32> {
+    /// [`Cholesky::factor`] with the factor stored in single precision (a preconditioner).
+    ///
+    /// # Errors
+    /// As [`Cholesky::factor`].
+    pub fn factor_single(
+        symbolic: &SymbolicCholesky,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<Self, SolveError> {
+        Cholesky::factor_in(symbolic, a)
+    }
+}
+
+impl<T: FactorScalar> Cholesky<T> {
+    /// [`Cholesky::factor`] in precision `T`.
+    pub(crate) fn factor_in(
+        symbolic: &SymbolicCholesky,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<Self, SolveError> {
+        let values = zeroed(symbolic.factor_len())?;
+        let req = symbolic
+            .inner
+            .faer
+            .factorize_numeric_llt_scratch::<T>(symbolic.inner.par, Spec::default());
+        let workspace = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
         let mut chol = Cholesky {
             symbolic: symbolic.clone(),
             values,
+            matrix: Vec::new(),
             workspace,
             failed: None,
         };
@@ -326,7 +415,7 @@ impl Cholesky {
         let stack = MemStack::new(&mut self.workspace);
         let r = inner.faer.factorize_numeric_llt(
             &mut self.values,
-            a,
+            T::native(a, &mut self.matrix),
             Side::Lower,
             LltRegularization::default(),
             inner.par,
@@ -384,10 +473,10 @@ impl Cholesky {
         }
         let req = inner
             .faer
-            .solve_in_place_scratch::<f64>(rhs.ncols(), inner.par);
+            .solve_in_place_scratch::<T>(rhs.ncols(), inner.par);
         let mut mem = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
         let llt = fc::LltRef::new(&inner.faer, &self.values);
-        llt.solve_in_place_with_conj(Conj::No, rhs, inner.par, MemStack::new(&mut mem));
+        T::solve(llt, rhs, inner.par, MemStack::new(&mut mem));
         Ok(())
     }
 }
@@ -395,10 +484,15 @@ impl Cholesky {
 /// A zeroed buffer for the numeric factor of `symbolic`, or [`SolveError::OutOfMemory`] instead
 /// of an abort when it cannot be allocated.
 pub(crate) fn factor_values(symbolic: &SymbolicCholesky) -> Result<Vec<f64>, SolveError> {
+    zeroed(symbolic.factor_len())
+}
+
+/// `len` zeros, or [`SolveError::OutOfMemory`] instead of an abort.
+fn zeroed<T: Copy + Default>(len: usize) -> Result<Vec<T>, SolveError> {
     let mut values = Vec::new();
     values
-        .try_reserve_exact(symbolic.factor_len())
+        .try_reserve_exact(len)
         .map_err(|_| SolveError::OutOfMemory)?;
-    values.resize(symbolic.factor_len(), 0.0);
+    values.resize(len, T::default());
     Ok(values)
 }

@@ -23,7 +23,7 @@ pub use cg::{
     conjugate_gradient, nonlinear_conjugate_gradient, CgOptions, CgReport, NcgMethod, NcgOptions,
     NcgReport, Preconditioner,
 };
-pub use cholesky::{Cholesky, CholeskyOptions, SymbolicCholesky, SymmetricOrdering};
+pub use cholesky::{Cholesky, CholeskyOptions, FactorScalar, SymbolicCholesky, SymmetricOrdering};
 pub use dirichlet::{
     Condition, DirichletOptions, DirichletSolver, FactorReuse, NeumannSolver, SolveStats,
 };

@@ -62,7 +62,8 @@ use crate::geometry::{self, DVec3, Positions};
 use crate::linalg::cg::{operator_cg, CgEnd};
 use crate::linalg::nested_dissection::nested_dissection;
 use crate::linalg::{
-    Cholesky, CholeskyOptions, Condition, SolveError, SymbolicCholesky, SymmetricOrdering,
+    Cholesky, CholeskyOptions, Condition, FactorScalar, SolveError, SymbolicCholesky,
+    SymmetricOrdering,
 };
 use crate::mesh::{subdivide, SurfaceMesh, VertexData, VertexId};
 
@@ -209,7 +210,7 @@ pub fn area_hessian(mesh: &SurfaceMesh, pos: &Positions) -> Result<AreaHessian, 
 /// One diagonal block of the Newton matrix $B^\top(H + \mu L\otimes I)B$ in per-vertex frames:
 /// its DOFs are the frame vectors `first[v] .. first[v] + k[v]` of every vertex v, numbered vertex
 /// by vertex, with the block's fixed lower-triangle pattern, symbolic factorisation and factor.
-struct Block {
+struct Block<T: FactorScalar> {
     first: Vec<usize>,
     k: Vec<usize>,
     offset: Vec<usize>,
@@ -217,18 +218,18 @@ struct Block {
     pattern: SymbolicSparseColMat<usize>,
     values: Vec<f64>,
     symbolic: Option<SymbolicCholesky>,
-    factor: Option<Cholesky>,
+    factor: Option<Cholesky<T>>,
 }
 
-impl Block {
-    /// The block's pattern and symbolic factorisation on the vertex adjacency `vertices`; `pos`
-    /// places the vertices for the nested-dissection ordering.
+impl<T: FactorScalar> Block<T> {
+    /// The block's pattern and symbolic factorisation on the vertex adjacency `vertices`,
+    /// ordered by `order` (a nested dissection of the vertices, each vertex's DOFs kept together
+    /// since its block is dense) when given, else by AMD.
     fn new(
         vertices: SymbolicSparseColMatRef<'_, usize>,
         first: Vec<usize>,
         k: Vec<usize>,
-        pos: &Positions,
-        ordering: NewtonOrdering,
+        order: Option<&[usize]>,
     ) -> Result<Self, MinimalError> {
         let n = k.len();
         let mut offset = vec![0; n];
@@ -237,26 +238,15 @@ impl Block {
             offset[v] = n_dofs;
             n_dofs += k[v];
         }
-        // Fill-reducing ordering: geometric nested dissection of the vertex graph, each vertex's
-        // DOFs kept together (its block is dense), on large systems; AMD on small ones, where it
-        // is as good and the dissection's overhead dominates
-        // (benches/results/2026-12-14-minimal.md).
-        let nd = match ordering {
-            NewtonOrdering::Amd => false,
-            NewtonOrdering::NestedDissection => true,
-            _ => n_dofs >= NESTED_DISSECTION_MIN_DOFS,
-        };
-        let ordering = if nd {
-            let order = nested_dissection(vertices, pos.as_slice())?;
-            SymmetricOrdering::Custom(
+        let ordering = match order {
+            Some(order) => SymmetricOrdering::Custom(
                 order
-                    .into_iter()
-                    .flat_map(|v| (0..k[v]).map(move |a| (v, a)))
+                    .iter()
+                    .flat_map(|&v| (0..k[v]).map(move |a| (v, a)))
                     .map(|(v, a)| offset[v] + a)
                     .collect(),
-            )
-        } else {
-            SymmetricOrdering::Amd
+            ),
+            _ => SymmetricOrdering::Amd,
         };
         // Lower triangle, column by column with sorted rows.
         let mut col_ptr = vec![0usize];
@@ -331,7 +321,7 @@ impl Block {
         let a = SparseColMatRef::new(self.pattern.as_ref(), &self.values);
         let r = match &mut self.factor {
             Some(f) => f.refactor(a),
-            None => Cholesky::factor(symbolic, a).map(|f| {
+            None => Cholesky::<T>::factor_in(symbolic, a).map(|f| {
                 self.factor = Some(f);
             }),
         };
@@ -361,11 +351,11 @@ impl Block {
     }
 
     /// `x ← K⁻¹ x` with the last factorisation.
-    fn solve_in_place(&self, x: &mut [f64]) -> Result<(), MinimalError> {
-        if let Some(f) = &self.factor {
-            f.solve_in_place(MatMut::from_column_major_slice_mut(x, self.n_dofs, 1))?;
+    fn solve_in_place(&self, x: &mut [f64]) -> Result<(), SolveError> {
+        match &self.factor {
+            Some(f) => f.solve_in_place(MatMut::from_column_major_slice_mut(x, self.n_dofs, 1)),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
@@ -404,8 +394,11 @@ struct NewtonSystem {
     stiffness: Vec<f64>,
     basis: Vec<[DVec3; 3]>,
     free: Vec<bool>,
-    normal: Block,
-    rest: Block,
+    normal: Block<f64>,
+    /// Single precision: it only preconditions (cond ≈ 3e3 on the 10k catenoid, so its solves
+    /// are accurate to ~1e-4), and half the memory traffic makes its factorisation and solves
+    /// about twice as fast.
+    rest: Block<f32>,
     /// Whether the rest block's factor may be kept as a preconditioner for the next full step.
     rest_current: bool,
     /// The same for the normal block.
@@ -424,24 +417,43 @@ impl NewtonSystem {
         let free: Vec<bool> = conditions.iter().map(|c| *c == Condition::Free).collect();
         let basis = conditions.iter().map(|c| tangent_basis(c).1).collect();
         let vertices = pattern.symbolic();
-        let normal = Block::new(
-            vertices,
-            vec![0; n],
-            free.iter().map(|&f| usize::from(f)).collect(),
-            pos,
-            ordering,
-        )?;
-        let rest = Block::new(
-            vertices,
-            free.iter().map(|&f| usize::from(f)).collect(),
-            conditions
-                .iter()
-                .zip(&free)
-                .map(|(c, &f)| if f { 2 } else { tangent_basis(c).0 })
-                .collect(),
-            pos,
-            ordering,
-        )?;
+        // Fill-reducing ordering: geometric nested dissection of the vertex graph on large
+        // blocks, AMD on small ones, where it is as good and the dissection's overhead dominates
+        // (benches/results/2026-12-14-minimal.md).
+        let n_free = free.iter().filter(|&&f| f).count();
+        let order = match ordering {
+            NewtonOrdering::Amd => None,
+            NewtonOrdering::NestedDissection => Some(nested_dissection(vertices, pos.as_slice())?),
+            _ if n_free >= NESTED_DISSECTION_MIN_DOFS => {
+                Some(nested_dissection(vertices, pos.as_slice())?)
+            }
+            _ => None,
+        };
+        let order = order.as_deref();
+        let rest_k = conditions
+            .iter()
+            .zip(&free)
+            .map(|(c, &f)| if f { 2 } else { tangent_basis(c).0 })
+            .collect();
+        let (normal, rest) = rayon::join(
+            || {
+                Block::new(
+                    vertices,
+                    vec![0; n],
+                    free.iter().map(|&f| usize::from(f)).collect(),
+                    order,
+                )
+            },
+            || {
+                Block::new(
+                    vertices,
+                    free.iter().map(|&f| usize::from(f)).collect(),
+                    rest_k,
+                    order,
+                )
+            },
+        );
+        let (normal, rest) = (normal?, rest?);
         Ok(NewtonSystem {
             stiffness: vec![0.0; pattern.nnz()],
             hessian: AreaHessian::zeroed(pattern),
@@ -585,13 +597,10 @@ impl NewtonSystem {
         let precondition = |r: &[f64], z: &mut [f64]| -> Result<(), SolveError> {
             z.copy_from_slice(r);
             let (zn, zr) = z.split_at_mut(nn);
-            let solve = |block: &Block, part: &mut [f64]| match &block.factor {
-                Some(f) => {
-                    f.solve_in_place(MatMut::from_column_major_slice_mut(part, block.n_dofs, 1))
-                }
-                None => Ok(()),
-            };
-            let (a, b) = rayon::join(|| solve(&self.normal, zn), || solve(&self.rest, zr));
+            let (a, b) = rayon::join(
+                || self.normal.solve_in_place(zn),
+                || self.rest.solve_in_place(zr),
+            );
             a.and(b)
         };
         let mut b = vec![0.0; nn + nr];
@@ -631,7 +640,8 @@ enum FullStep {
     NegativeCurvature,
 }
 
-/// Systems with at least this many free DOFs are ordered by nested dissection, smaller ones by AMD.
+/// Systems with at least this many free vertices are ordered by nested dissection, smaller ones
+/// by AMD.
 const NESTED_DISSECTION_MIN_DOFS: usize = 5_000;
 
 /// Largest damping tried before the Newton system is declared indefinite.
