@@ -203,6 +203,11 @@ pub struct ConjugateArgs {
     /// Output mesh file for the conjugate (a triangle soup).
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
+    /// Write a conforming mesh instead of the soup: the triangles glued at their shared edge
+    /// midpoints, on the 1-to-4 subdivision, each corner the mean of the soup corners meeting
+    /// there; edges across a period cut stay open.
+    #[arg(long)]
+    pub merge: bool,
     /// A mirror plane NX·x + NY·y + NZ·z = D of the surface whose edges' conjugate images are
     /// checked for straightness (repeatable; mirror planes are also detected automatically).
     #[arg(long, value_name = "NX,NY,NZ,D", allow_hyphen_values = true)]

@@ -441,6 +441,25 @@ fn conjugate_of_the_solved_catenoid_is_a_congruent_soup_with_a_vertical_period()
         (a - b).abs() < 1e-9 * b,
         "congruent triangles have the same total area: {a} vs {b}"
     );
+    // Merged at midpoints: one connected, manifold disk (the cut stays open) on the 1-to-4
+    // subdivision, with χ = 1 and the area of the congruent triangles up to the corner merge.
+    let merged = out.join("conjugate-merged.obj");
+    let run = plateau(&[
+        "conjugate",
+        out.join("surface.obj").to_str().unwrap(),
+        "-o",
+        merged.to_str().unwrap(),
+        "--merge",
+    ]);
+    assert!(run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("merged at edge midpoints"), "{err}");
+    let m = info(&merged);
+    assert_eq!(m["faces"], 4 * surface["faces"].as_u64().unwrap());
+    assert_eq!(m["components"], 1, "{m}");
+    assert_eq!(m["euler_characteristic"], 1, "{m}");
+    let am = m["area"].as_f64().unwrap();
+    assert!((am - b).abs() < 1e-3 * b, "{am} vs {b}");
     let run = plateau(&[
         "associate",
         out.join("surface.obj").to_str().unwrap(),

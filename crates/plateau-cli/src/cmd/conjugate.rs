@@ -79,6 +79,9 @@ fn describe(c: &ConjugateSurface) {
     }
 }
 
+/// Edge-midpoint images closer than this (relative to the surface's size) are one vertex.
+const MERGE_TOLERANCE: f64 = 1e-9;
+
 pub fn run_conjugate(a: &ConjugateArgs) -> anyhow::Result<ExitCode> {
     let planes = a
         .mirror_plane
@@ -87,11 +90,18 @@ pub fn run_conjugate(a: &ConjugateArgs) -> anyhow::Result<ExitCode> {
         .collect::<anyhow::Result<Vec<_>>>()?;
     let (m, c, report) = conjugate_of(&a.input)?;
     super::prepare_output(&a.output)?;
+    let merged = a
+        .merge
+        .then(|| c.merged_at_midpoints(&m.mesh, MERGE_TOLERANCE));
+    let (positions, triangles) = match &merged {
+        Some(g) => (&g.positions, &g.triangles),
+        None => (&c.soup_positions, &c.soup_triangles),
+    };
     io::write_triangles(
         &a.output,
         None,
-        &c.soup_positions,
-        &c.soup_triangles,
+        positions,
+        triangles,
         WriteOptions::default(),
     )
     .context("cannot write the conjugate surface")?;
@@ -114,11 +124,22 @@ pub fn run_conjugate(a: &ConjugateArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    eprintln!(
-        "conjugate: {} triangles (a triangle soup glued at edge midpoints) -> {}",
-        c.soup_triangles.len(),
-        a.output.display()
-    );
+    match &merged {
+        Some(g) => eprintln!(
+            "conjugate: {} triangles, {} vertices (merged at edge midpoints; {} edges kept open \
+             across the period cut; corners moved by at most {:.2e} of the size to merge) -> {}",
+            g.triangles.len(),
+            g.positions.len(),
+            g.unmerged_edges,
+            g.max_corner_spread,
+            a.output.display()
+        ),
+        None => eprintln!(
+            "conjugate: {} triangles (a triangle soup glued at edge midpoints) -> {}",
+            c.soup_triangles.len(),
+            a.output.display()
+        ),
+    }
     Ok(ExitCode::SUCCESS)
 }
 

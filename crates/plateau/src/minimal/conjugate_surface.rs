@@ -114,6 +114,120 @@ pub fn conjugate_surface(
     })
 }
 
+/// The conjugate merged at edge midpoints ([`ConjugateSurface::merged_at_midpoints`]): a
+/// conforming mesh on the 1-to-4 subdivision of the surface's connectivity.
+///
+/// Each face becomes its medial triangle (the images of its three edge midpoints, which two
+/// neighbouring faces share: the S*_h continuity) and three corner triangles. An edge-midpoint
+/// vertex is the midpoint image; a corner vertex is the mean of the soup corners that meet there
+/// (eq. (1.6) extrapolates them per face, and they agree only up to the non-conformity, reported
+/// as `max_corner_spread`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MidpointMesh {
+    /// Vertex positions: first the corner vertices, then one per edge (two for an edge kept open).
+    pub positions: Vec<DVec3>,
+    /// Four triangles per face, `[c₀, m₀₁, m₂₀], [c₁, m₁₂, m₀₁], [c₂, m₂₀, m₁₂], [m₀₁, m₁₂, m₂₀]`,
+    /// in the face's orientation.
+    pub triangles: Vec<[u32; 3]>,
+    /// Interior edges whose two midpoint images differ by more than the tolerance (the cut of a
+    /// surface that is not simply connected, where the conjugate jumps by the period), kept apart
+    /// together with the corners on them.
+    pub unmerged_edges: usize,
+    /// Largest distance from a merged corner vertex to one of the soup corners averaged into it,
+    /// relative to the surface's diameter.
+    pub max_corner_spread: f64,
+}
+
+impl ConjugateSurface {
+    /// The conjugate as a conforming mesh ([`MidpointMesh`]): an interior edge's two midpoint
+    /// images (one from each face) are merged when they agree to `tolerance` × the surface's
+    /// diameter, else kept apart (across a period cut). `mesh` is the connectivity the conjugate
+    /// was computed on.
+    ///
+    /// # Panics
+    /// If `mesh` does not have one face per conjugate triangle.
+    #[track_caller]
+    pub fn merged_at_midpoints(&self, mesh: &SurfaceMesh, tolerance: f64) -> MidpointMesh {
+        assert_eq!(
+            mesh.n_faces(),
+            self.face_midpoints.len(),
+            "the conjugate's connectivity"
+        );
+        let mids = self.face_midpoints.as_slice();
+        let image = |h: crate::mesh::HalfedgeId| mids[h.idx() / 3][h.idx() % 3];
+        let size = bounding_diameter(&Positions::from_vec(self.soup_positions.clone()));
+        // Corners (3f + k) that meet across merged edges, by union–find.
+        let mut parent: Vec<usize> = (0..self.soup_positions.len()).collect();
+        fn root(parent: &mut [usize], mut x: usize) -> usize {
+            while parent[x] != x {
+                parent[x] = parent[parent[x]];
+                x = parent[x];
+            }
+            x
+        }
+        let next = |c: usize| 3 * (c / 3) + (c % 3 + 1) % 3;
+        let mut edge_vertex = vec![u32::MAX; mesh.n_halfedges()];
+        let mut midpoints = Vec::with_capacity(mesh.n_edges());
+        let mut unmerged_edges = 0;
+        for e in mesh.edges() {
+            let (h, twin) = mesh.edge_halfedges(e);
+            edge_vertex[h.idx()] = midpoints.len() as u32;
+            midpoints.push(image(h));
+            let Some(t) = twin else { continue };
+            if (image(t) - image(h)).length() <= tolerance * size {
+                edge_vertex[t.idx()] = edge_vertex[h.idx()];
+                // Halfedge 3f + k runs corner k → k+1; its twin runs the other way.
+                for (a, b) in [(h.idx(), next(t.idx())), (next(h.idx()), t.idx())] {
+                    let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+                    parent[ra] = rb;
+                }
+            } else {
+                unmerged_edges += 1;
+                edge_vertex[t.idx()] = midpoints.len() as u32;
+                midpoints.push(image(t));
+            }
+        }
+        let mut corner_vertex = vec![u32::MAX; parent.len()];
+        let mut sums: Vec<(DVec3, usize)> = Vec::new();
+        for c in 0..parent.len() {
+            let r = root(&mut parent, c);
+            if corner_vertex[r] == u32::MAX {
+                corner_vertex[r] = sums.len() as u32;
+                sums.push((DVec3::ZERO, 0));
+            }
+            corner_vertex[c] = corner_vertex[r];
+            let s = &mut sums[corner_vertex[c] as usize];
+            s.0 += self.soup_positions[c];
+            s.1 += 1;
+        }
+        let mut positions: Vec<DVec3> = sums.iter().map(|(p, n)| *p / *n as f64).collect();
+        let spread = (0..parent.len())
+            .map(|c| (positions[corner_vertex[c] as usize] - self.soup_positions[c]).length())
+            .fold(0.0, f64::max);
+        let n_corners = positions.len() as u32;
+        positions.extend(midpoints);
+        let mut triangles = Vec::with_capacity(4 * mesh.n_faces());
+        for f in mesh.faces() {
+            let m = mesh
+                .face_halfedges(f)
+                .map(|h| n_corners + edge_vertex[h.idx()]);
+            let c: [u32; 3] = std::array::from_fn(|k| corner_vertex[3 * f.idx() + k]);
+            triangles.extend([
+                [c[0], m[0], m[2]],
+                [c[1], m[1], m[0]],
+                [c[2], m[2], m[1]],
+                [m[0], m[1], m[2]],
+            ]);
+        }
+        MidpointMesh {
+            positions,
+            triangles,
+            unmerged_edges,
+            max_corner_spread: if size > 0.0 { spread / size } else { 0.0 },
+        }
+    }
+}
+
 fn bounding_diameter(p: &Positions) -> f64 {
     let Some(&first) = p.as_slice().first() else {
         return 0.0;
@@ -167,6 +281,121 @@ mod tests {
         );
         assert!((c.periods[0] + c.periods[1]).length() < 1e-12);
         assert_eq!(c.soup_positions.len(), 3 * s.mesh.n_faces());
+    }
+
+    /// The medial triangle of each soup triangle: m₁₂ − m₀₁ = (c₂ − c₀)/2 and cyclically.
+    fn assert_medial(c: &ConjugateSurface, merged: &MidpointMesh) {
+        for (f, t) in merged.triangles.iter().skip(3).step_by(4).enumerate() {
+            let m = t.map(|i| merged.positions[i as usize]);
+            let corner = |k: usize| c.soup_positions[3 * f + k % 3];
+            for k in 0..3 {
+                let lhs = m[(k + 1) % 3] - m[k];
+                let rhs = 0.5 * (corner(k + 2) - corner(k));
+                assert!((lhs - rhs).length() < 1e-12, "face {f}: {lhs} vs {rhs}");
+            }
+        }
+    }
+
+    #[test]
+    fn merged_conjugate_of_a_flat_disk_is_the_midpoint_mesh_turned_by_a_right_angle() {
+        // u = x + iy is holomorphic, so the conjugate of the plane z = 0 is the plane turned by
+        // 90° about its normal (x* = ∓y, y* = ±x); merged at midpoints it is a disk again.
+        let s = shapes::disk(&shapes::Disk {
+            rings: 5,
+            radius: 1.0,
+        })
+        .unwrap();
+        let step = HarmonicStep {
+            domain: s.positions.clone(),
+            image: s.positions.clone(),
+            dirichlet_energy: crate::geometry::total_area(&s.mesh, &s.positions),
+        };
+        let c = conjugate_surface(&s.mesh, &step).unwrap();
+        let merged = c.merged_at_midpoints(&s.mesh, 1e-9);
+        assert_eq!(merged.unmerged_edges, 0);
+        // The plane's conjugate is conforming: the corners agree too.
+        assert!(
+            merged.max_corner_spread < 1e-13,
+            "{}",
+            merged.max_corner_spread
+        );
+        let nv = s.mesh.n_vertices();
+        assert_eq!(merged.positions.len(), nv + s.mesh.n_edges());
+        let m = SurfaceMesh::from_triangles(merged.positions.len(), &merged.triangles).unwrap();
+        assert_eq!(m.euler_characteristic(), 1);
+        assert_eq!(m.boundary_loops().len(), 1);
+        assert_medial(&c, &merged);
+        let corners: Vec<DVec3> = s.positions.as_slice().to_vec();
+        // The whole merged mesh is the 1-to-4 subdivision of the disk turned by 90°: its
+        // vertices, whichever way the corner vertices were numbered, form the turned point set.
+        let mut points: Vec<DVec3> = corners.clone();
+        points.extend(s.mesh.edges().map(|e| {
+            let [a, b] = s.mesh.edge_vertices(e);
+            0.5 * (s.positions[a] + s.positions[b])
+        }));
+        let turn = |p: DVec3, sign: f64| DVec3::new(-sign * p.y, sign * p.x, 0.0);
+        let fits = |sign: f64| {
+            // A rigid motion maps means to means.
+            let mean = |v: &[DVec3]| v.iter().copied().sum::<DVec3>() / v.len() as f64;
+            let shift = mean(&merged.positions) - turn(mean(&points), sign);
+            let mut a: Vec<[i64; 3]> = points
+                .iter()
+                .map(|p| {
+                    (turn(*p, sign) + shift)
+                        .to_array()
+                        .map(|x| (x * 1e9).round() as i64)
+                })
+                .collect();
+            let mut b: Vec<[i64; 3]> = merged
+                .positions
+                .iter()
+                .map(|p| p.to_array().map(|x| (x * 1e9).round() as i64))
+                .collect();
+            a.sort();
+            b.sort();
+            a == b
+        };
+        assert!(fits(1.0) || fits(-1.0));
+    }
+
+    #[test]
+    fn merged_conjugate_of_the_catenoid_keeps_the_period_cut_open() {
+        let s = shapes::discrete_catenoid(&DiscreteCatenoid {
+            k: 20,
+            rows: 8,
+            delta: 0.15,
+            z0: -0.6,
+            ..DiscreteCatenoid::default()
+        })
+        .unwrap();
+        let step = HarmonicStep {
+            domain: s.positions.clone(),
+            image: s.positions.clone(),
+            dirichlet_energy: crate::geometry::total_area(&s.mesh, &s.positions),
+        };
+        let c = conjugate_surface(&s.mesh, &step).unwrap();
+        let merged = c.merged_at_midpoints(&s.mesh, 1e-9);
+        // The edges crossed by the cut keep two images each, one period apart: at least one per
+        // row of the annulus, and no more than the edges of a path through it.
+        assert!(
+            (8..=3 * 8).contains(&merged.unmerged_edges),
+            "{}",
+            merged.unmerged_edges
+        );
+        assert_eq!(
+            merged.positions.len() - s.mesh.n_edges() - merged.unmerged_edges,
+            s.mesh.n_vertices() + (merged.unmerged_edges + 1),
+            "the corners on the cut are doubled"
+        );
+        assert_medial(&c, &merged);
+        assert!(
+            merged.max_corner_spread < 0.05,
+            "{}",
+            merged.max_corner_spread
+        );
+        // Cut open, the conjugate annulus is a disk (the helicoid piece): χ = 1.
+        let m = SurfaceMesh::from_triangles(merged.positions.len(), &merged.triangles).unwrap();
+        assert_eq!(m.euler_characteristic(), 1);
     }
 
     #[test]

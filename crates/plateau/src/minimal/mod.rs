@@ -34,7 +34,7 @@ pub mod schwarz;
 pub mod symmetry_lines;
 
 pub use cmc::{solve_cmc, solve_cmc_observed, volume_multiplier, CmcProblem, CmcResult};
-pub use conjugate_surface::{conjugate_surface, ConjugateSurface};
+pub use conjugate_surface::{conjugate_surface, ConjugateSurface, MidpointMesh};
 pub use descent::{
     area_change, gradient_descent, gradient_descent_observed, nonlinear_cg, nonlinear_cg_observed,
     project_admissible,
