@@ -1181,6 +1181,7 @@ mod tests {
     use super::*;
     use crate::shapes;
     use crate::test_util;
+    use faer::linalg::solvers::Solve;
 
     /// The area Hessian against central differences of the area gradient (eq. (3.3)).
     fn check_hessian(name: &str, mesh: &SurfaceMesh, pos: &Positions) {
@@ -1243,6 +1244,111 @@ mod tests {
         })
         .unwrap();
         check_hessian("cylinder", &c.mesh, &c.positions);
+    }
+
+    /// The dense reduced Newton matrix Bᵀ(H + μ L⊗I)B in the system's frames, over all DOFs
+    /// (normal block first, then the rest), for comparisons.
+    fn dense_system(sys: &NewtonSystem, mu: f64) -> faer::Mat<f64> {
+        let (nn, nr) = (sys.normal.n_dofs, sys.rest.n_dofs);
+        let mut k = faer::Mat::<f64>::zeros(nn + nr, nn + nr);
+        let p = sys.hessian.pattern.symbolic();
+        let op = sys.operator(mu);
+        // DOF list: (vertex, frame vector, global index).
+        let mut dofs = Vec::new();
+        for (block, base) in [(&sys.normal.k, 0), (&sys.rest.k, nn)] {
+            let (first, offset) = if base == 0 {
+                (&sys.normal.first, &sys.normal.offset)
+            } else {
+                (&sys.rest.first, &sys.rest.offset)
+            };
+            for v in 0..block.len() {
+                for a in 0..block[v] {
+                    dofs.push((v, first[v] + a, base + offset[v] + a));
+                }
+            }
+        }
+        for &(j, b, col) in &dofs {
+            for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
+                let y = op.block(s) * sys.basis[j][b];
+                for &(_, a, row) in dofs.iter().filter(|d| d.0 == i) {
+                    k[(row, col)] = sys.basis[i][a].dot(y);
+                }
+            }
+        }
+        k
+    }
+
+    #[test]
+    fn block_preconditioned_full_step_is_the_exact_newton_step() {
+        // Conjugate gradients with the two blocks as preconditioner, to a tight tolerance, give
+        // the solution of the whole reduced system; the normal step solves the normal block.
+        let (mesh, pos) = test_util::grid(5, 4, 0.2, 0.35, 7);
+        let conditions: Vec<Condition> = mesh
+            .vertices()
+            .map(|v| {
+                if mesh.is_boundary_vertex(v) {
+                    Condition::Fixed(pos[v])
+                } else {
+                    Condition::Free
+                }
+            })
+            .collect();
+        let mut sys = NewtonSystem::new(&mesh, &conditions, &pos, NewtonOrdering::Auto).unwrap();
+        sys.linearise(&mesh, &pos, 1).unwrap();
+        sys.set_frames(&mesh, &pos).unwrap();
+        let mu = 0.05;
+        assert!(sys.factor(mu, true, true).unwrap());
+        let g = geometry::area_gradient(&mesh, &pos);
+        let FullStep::Direction {
+            delta, converged, ..
+        } = sys.full_step(&g, mu, 1e-13, 500).unwrap()
+        else {
+            panic!("damped system is positive definite")
+        };
+        assert!(converged);
+        let k = dense_system(&sys, mu);
+        let (nn, nr) = (sys.normal.n_dofs, sys.rest.n_dofs);
+        let mut rhs = faer::Mat::<f64>::zeros(nn + nr, 1);
+        let mut b = vec![0.0; nn + nr];
+        sys.normal.gather(&sys.basis, g.as_slice(), &mut b[..nn]);
+        sys.rest.gather(&sys.basis, g.as_slice(), &mut b[nn..]);
+        for (i, x) in b.iter().enumerate() {
+            rhs[(i, 0)] = -x;
+        }
+        let x = k.partial_piv_lu().solve(&rhs);
+        let mut exact = vec![DVec3::ZERO; mesh.n_vertices()];
+        let xs: Vec<f64> = (0..nn + nr).map(|i| x[(i, 0)]).collect();
+        sys.normal.scatter_add(&sys.basis, &xs[..nn], &mut exact);
+        sys.rest.scatter_add(&sys.basis, &xs[nn..], &mut exact);
+        let scale = exact.iter().map(|d| d.length()).fold(0.0, f64::max);
+        assert!(scale > 1e-3);
+        for (d, e) in delta.as_slice().iter().zip(&exact) {
+            assert!((*d - *e).length() < 1e-10 * scale, "{d} vs {e}");
+        }
+        // The normal step solves the normal block alone.
+        let normal = sys.normal_step(&g).unwrap();
+        let knn = faer::Mat::<f64>::from_fn(nn, nn, |i, j| k[(i, j)]);
+        let xn = knn
+            .partial_piv_lu()
+            .solve(&faer::Mat::<f64>::from_fn(nn, 1, |i, _| rhs[(i, 0)]));
+        let mut exact_n = vec![DVec3::ZERO; mesh.n_vertices()];
+        let xs: Vec<f64> = (0..nn).map(|i| xn[(i, 0)]).collect();
+        sys.normal.scatter_add(&sys.basis, &xs, &mut exact_n);
+        for (v, (d, e)) in normal.as_slice().iter().zip(&exact_n).enumerate() {
+            assert!((*d - *e).length() < 1e-10 * scale, "{d} vs {e}");
+            // A normal step moves each free vertex along its own normal only.
+            assert!(d.cross(sys.basis[v][0]).length() < 1e-14 * scale.max(1.0));
+        }
+    }
+
+    #[test]
+    fn cg_tolerance_keeps_quadratic_convergence_and_stops_at_the_target() {
+        // Far from the target: the ratio itself (η r is then r², Newton's own error order).
+        assert_eq!(cg_tolerance(1e-4, 1e-10), 1e-4);
+        // Near the target: only as tight as needed for η r ≤ tol / 10.
+        assert!((cg_tolerance(1e-9, 1e-10) - 1e-2).abs() < 1e-18);
+        assert!((cg_tolerance(1e-6, 1e-10) - 1e-5).abs() < 1e-18);
+        assert_eq!(cg_tolerance(0.5, 1e-10), 1e-2);
     }
 
     #[test]
