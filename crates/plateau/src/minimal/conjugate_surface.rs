@@ -243,25 +243,35 @@ fn bounding_diameter(p: &Positions) -> f64 {
 mod tests {
     use super::*;
     use crate::minimal::{solve_minimal, MinimalProblem, MinimalSettings, PinkallPolthier};
-    use crate::shapes::{self, Cylinder, DiscreteCatenoid};
+    use crate::shapes::{self, Cylinder, DiscreteCatenoid, Shape};
 
-    #[test]
-    fn conjugate_of_the_explicit_discrete_catenoid_is_congruent_and_has_the_neck_period() {
-        // A discrete minimal surface is a fixed point: F = id, domain = image (Cor. 52).
-        let s = shapes::discrete_catenoid(&DiscreteCatenoid {
+    /// Theorem 63's discrete catenoid, 20 × 8.
+    fn catenoid_annulus() -> Shape {
+        shapes::discrete_catenoid(&DiscreteCatenoid {
             k: 20,
             rows: 8,
             delta: 0.15,
             z0: -0.6,
             ..DiscreteCatenoid::default()
         })
-        .unwrap();
+        .unwrap()
+    }
+
+    /// The conjugate of a surface that is discrete minimal: a fixed point of the iteration,
+    /// F = id, domain = image (Cor. 52).
+    fn fixed_point_conjugate(s: Shape) -> (Shape, ConjugateSurface) {
         let step = HarmonicStep {
             domain: s.positions.clone(),
             image: s.positions.clone(),
             dirichlet_energy: crate::geometry::total_area(&s.mesh, &s.positions),
         };
         let c = conjugate_surface(&s.mesh, &step).unwrap();
+        (s, c)
+    }
+
+    #[test]
+    fn conjugate_of_the_explicit_discrete_catenoid_is_congruent_and_has_the_neck_period() {
+        let (s, c) = fixed_point_conjugate(catenoid_annulus());
         assert!(c.closedness_defect < 1e-12, "{}", c.closedness_defect);
         assert!(
             c.max_edge_length_error < 1e-12,
@@ -300,17 +310,13 @@ mod tests {
     fn merged_conjugate_of_a_flat_disk_is_the_midpoint_mesh_turned_by_a_right_angle() {
         // u = x + iy is holomorphic, so the conjugate of the plane z = 0 is the plane turned by
         // 90° about its normal (x* = ∓y, y* = ±x); merged at midpoints it is a disk again.
-        let s = shapes::disk(&shapes::Disk {
-            rings: 5,
-            radius: 1.0,
-        })
-        .unwrap();
-        let step = HarmonicStep {
-            domain: s.positions.clone(),
-            image: s.positions.clone(),
-            dirichlet_energy: crate::geometry::total_area(&s.mesh, &s.positions),
-        };
-        let c = conjugate_surface(&s.mesh, &step).unwrap();
+        let (s, c) = fixed_point_conjugate(
+            shapes::disk(&shapes::Disk {
+                rings: 5,
+                radius: 1.0,
+            })
+            .unwrap(),
+        );
         let merged = c.merged_at_midpoints(&s.mesh, 1e-9);
         assert_eq!(merged.unmerged_edges, 0);
         // The plane's conjugate is conforming: the corners agree too.
@@ -360,20 +366,7 @@ mod tests {
 
     #[test]
     fn merged_conjugate_of_the_catenoid_keeps_the_period_cut_open() {
-        let s = shapes::discrete_catenoid(&DiscreteCatenoid {
-            k: 20,
-            rows: 8,
-            delta: 0.15,
-            z0: -0.6,
-            ..DiscreteCatenoid::default()
-        })
-        .unwrap();
-        let step = HarmonicStep {
-            domain: s.positions.clone(),
-            image: s.positions.clone(),
-            dirichlet_energy: crate::geometry::total_area(&s.mesh, &s.positions),
-        };
-        let c = conjugate_surface(&s.mesh, &step).unwrap();
+        let (s, c) = fixed_point_conjugate(catenoid_annulus());
         let merged = c.merged_at_midpoints(&s.mesh, 1e-9);
         // The edges crossed by the cut keep two images each, one period apart: at least one per
         // row of the annulus, and no more than the edges of a path through it.
