@@ -816,7 +816,12 @@ fn normal_correction(
     let mut x = x1;
     let mut g = geometry::area_gradient(mesh, &x);
     let mut norm = free_gradient_norm(conditions, &g);
+    // Nothing to correct once the full step has converged.
+    let done = run.settings.tolerance * run.initial_gradient_norm;
     for _ in 0..MAX_CORRECTIONS {
+        if norm <= done {
+            break;
+        }
         let delta = sys.normal_step(&g)?;
         let next: Positions = x
             .as_slice()
