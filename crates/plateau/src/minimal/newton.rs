@@ -119,6 +119,38 @@ fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
     Some(h)
 }
 
+/// $a_k^\top(\partial^2 A/\partial x_k\partial x_j)\,a_j$ for the triangle's Hessian blocks of
+/// [`triangle_hessian`] and one direction $a_k$ per corner, `[k][j]`, without forming the blocks:
+/// with $u_k = e_k\times n$,
+/// $a_k^\top M_{kj} a_j = (a_k\cdot e_j)(e_k\cdot a_j) - (e_k\cdot e_j)(a_k\cdot a_j)
+/// + (a_k\cdot u_k)(u_j\cdot a_j)$ and $a_k^\top[n]_\times a_j = a_k\cdot(n\times a_j)$.
+fn triangle_directional_hessian(x: [DVec3; 3], a: [DVec3; 3]) -> Option<[[f64; 3]; 3]> {
+    let c = (x[1] - x[0]).cross(x[2] - x[0]);
+    let two_area = c.length();
+    if !(two_area > 0.0 && two_area.is_finite()) {
+        return None;
+    }
+    let n = c / two_area;
+    let e: [DVec3; 3] = std::array::from_fn(|k| x[(k + 2) % 3] - x[(k + 1) % 3]);
+    let au: [f64; 3] = std::array::from_fn(|k| a[k].dot(e[k].cross(n)));
+    let mut h = [[0.0; 3]; 3];
+    for k in 0..3 {
+        for j in 0..3 {
+            let s = if j == (k + 2) % 3 {
+                0.5
+            } else if j == (k + 1) % 3 {
+                -0.5
+            } else {
+                0.0
+            };
+            let m =
+                a[k].dot(e[j]) * e[k].dot(a[j]) - e[k].dot(e[j]) * a[k].dot(a[j]) + au[k] * au[j];
+            h[k][j] = s * a[k].dot(n.cross(a[j])) - m * (0.5 / two_area);
+        }
+    }
+    Some(h)
+}
+
 /// The Hessian of the total area $\sum_T \operatorname{area}(T)$ with respect to the vertex
 /// positions: a symmetric 3|V|×3|V| matrix stored as 3×3 blocks on the vertex adjacency pattern
 /// of [`P1Pattern`] (block (i, j) for every edge ij and every diagonal).
@@ -151,6 +183,33 @@ impl AreaHessian {
                 self.blocks[a as usize] += h[k][k1];
                 self.blocks[b as usize] += h[k1][k];
                 self.blocks[diag[t[k].idx()] as usize] += h[k][k];
+            }
+        }
+        Ok(())
+    }
+
+    /// Fills `out` (one value per slot of the pattern) with $a_i^\top H_{ij} a_j$ for one
+    /// direction $a_v$ per vertex, without forming the blocks; `Err(face index)` for a face of
+    /// zero area.
+    fn fill_directional(
+        &self,
+        mesh: &SurfaceMesh,
+        pos: &Positions,
+        dir: &[DVec3],
+        out: &mut [f64],
+    ) -> Result<(), usize> {
+        out.fill(0.0);
+        let diag = self.pattern.diagonal_slots();
+        let slots = self.pattern.halfedge_slots();
+        for (f, t) in mesh.triangles().iter().enumerate() {
+            let h = triangle_directional_hessian(t.map(|v| pos[v]), t.map(|v| dir[v.idx()]))
+                .ok_or(f)?;
+            for k in 0..3 {
+                let k1 = (k + 1) % 3;
+                let [a, b] = slots[3 * f + k];
+                out[a as usize] += h[k][k1];
+                out[b as usize] += h[k1][k];
+                out[diag[t[k].idx()] as usize] += h[k][k];
             }
         }
         Ok(())
@@ -296,22 +355,33 @@ impl<T: FactorScalar> Block<T> {
         op: Operator<'_>,
         basis: &[[DVec3; 3]],
     ) -> Result<bool, MinimalError> {
+        // Entry (i, a; j, b): frame vector a of i against block (i, j) applied to vector b of j.
+        self.factor_with(vertices, |s, i, a, j, b| {
+            basis[i][a].dot(op.block(s) * basis[j][b])
+        })
+    }
+
+    /// Assembles the block from `entry(slot, i, a, j, b)`, the matrix entry between frame vector
+    /// a of vertex i and frame vector b of vertex j (slot: the pattern position of (i, j)), and
+    /// factors it; `Ok(false)` if it is not positive definite.
+    fn factor_with(
+        &mut self,
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+        entry: impl Fn(usize, usize, usize, usize, usize) -> f64,
+    ) -> Result<bool, MinimalError> {
         let Some(symbolic) = &self.symbolic else {
             return Ok(true);
         };
         let mut out = 0;
         for j in 0..self.k.len() {
             for b in 0..self.k[j] {
-                let tj = basis[j][self.first[j] + b];
                 for (s, &i) in vertices.col_range(j).zip(vertices.row_idx_of_col_raw(j)) {
                     if i < j || self.k[i] == 0 {
                         continue;
                     }
-                    // Block (i, j) of H + μ L ⊗ I applied to the column's frame vector.
-                    let col = op.block(s) * tj;
                     let first = if i == j { b } else { 0 };
                     for a in first..self.k[i] {
-                        self.values[out] = basis[i][self.first[i] + a].dot(col);
+                        self.values[out] = entry(s, i, self.first[i] + a, j, self.first[j] + b);
                         out += 1;
                     }
                 }
@@ -403,6 +473,8 @@ struct NewtonSystem {
     rest_current: bool,
     /// The same for the normal block.
     normal_current: bool,
+    /// $N_i^\top H_{ij} N_j$ per pattern slot, for normal steps.
+    normal_hessian: Vec<f64>,
 }
 
 impl NewtonSystem {
@@ -454,8 +526,9 @@ impl NewtonSystem {
             },
         );
         let (normal, rest) = (normal?, rest?);
+        let nnz = pattern.nnz();
         Ok(NewtonSystem {
-            stiffness: vec![0.0; pattern.nnz()],
+            stiffness: vec![0.0; nnz],
             hessian: AreaHessian::zeroed(pattern),
             basis,
             free,
@@ -463,6 +536,7 @@ impl NewtonSystem {
             rest,
             rest_current: false,
             normal_current: false,
+            normal_hessian: vec![0.0; nnz],
         })
     }
 
@@ -481,6 +555,41 @@ impl NewtonSystem {
             .pattern
             .stiffness_values(mesh, pos, &mut self.stiffness)?;
         Ok(())
+    }
+
+    /// For a normal step: refills only $N_i^\top H_{ij} N_j$ (with the current frames' normals)
+    /// and the cotan Laplacian at `pos` — a fraction of the work of the 3×3 blocks.
+    fn linearise_normal(
+        &mut self,
+        mesh: &SurfaceMesh,
+        pos: &Positions,
+        iteration: usize,
+    ) -> Result<(), MinimalError> {
+        let normals: Vec<DVec3> = self.basis.iter().map(|b| b[0]).collect();
+        if self
+            .hessian
+            .fill_directional(mesh, pos, &normals, &mut self.normal_hessian)
+            .is_err()
+        {
+            check_degenerate(mesh, pos, 0.0, iteration)?;
+        }
+        self.hessian
+            .pattern
+            .stiffness_values(mesh, pos, &mut self.stiffness)?;
+        Ok(())
+    }
+
+    /// Factors the normal block from [`NewtonSystem::linearise_normal`]'s values at damping
+    /// `mu`; `Ok(false)` if it is not positive definite.
+    fn factor_normal_only(&mut self, mu: f64) -> Result<bool, MinimalError> {
+        let (h, l, basis) = (&self.normal_hessian, &self.stiffness, &self.basis);
+        let ok = self
+            .normal
+            .factor_with(self.hessian.pattern.symbolic(), |s, i, _, j, _| {
+                h[s] + mu * l[s] * basis[i][0].dot(basis[j][0])
+            })?;
+        self.normal_current = ok;
+        Ok(ok)
     }
 
     /// Sets the free vertices' frames to (N, T₁, T₂) at `pos`.
@@ -706,7 +815,6 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
             break Ok(NewtonEnd::Done(stop));
         }
         let iteration = run.iterations() + 1;
-        sys.linearise(mesh, &run.m, iteration)?;
         let g = geometry::area_gradient(mesh, &run.m);
         sys.set_frames(mesh, &run.m)?;
         let (gn, gr) = sys.split_norms(&g);
@@ -719,6 +827,10 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
             Stage::Full
         };
         last_normal = gn;
+        match stage {
+            Stage::Normal => sys.linearise_normal(mesh, &run.m, iteration)?,
+            Stage::Full => sys.linearise(mesh, &run.m, iteration)?,
+        }
         let mut indefinite = false;
         let delta = loop {
             if mu > MAX_DAMPING {
@@ -727,9 +839,13 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
             }
             // A normal step needs the normal block at this surface; a full step refactors a
             // block only when its old factor stopped preconditioning well.
-            let normal = stage == Stage::Normal || !sys.normal_current;
-            let rest = stage == Stage::Full && !sys.rest_current;
-            if !sys.factor(mu, normal, rest)? {
+            let factored = if stage == Stage::Normal {
+                sys.factor_normal_only(mu)?
+            } else {
+                let (normal, rest) = (!sys.normal_current, !sys.rest_current);
+                sys.factor(mu, normal, rest)?
+            };
+            if !factored {
                 indefinite = true;
                 mu *= 2.0;
                 sys.normal_current = false;
@@ -1354,6 +1470,27 @@ mod tests {
         assert!((cg_tolerance(1e-9, 1e-10) - 1e-2).abs() < 1e-18);
         assert!((cg_tolerance(1e-6, 1e-10) - 1e-5).abs() < 1e-18);
         assert_eq!(cg_tolerance(0.5, 1e-10), 1e-2);
+    }
+
+    #[test]
+    fn directional_fill_matches_the_projected_blocks() {
+        // a_iᵀ H_ij a_j computed per triangle equals the 3×3 blocks projected, slot by slot.
+        let (mesh, pos) = test_util::torus(7, 5, 0.15, 4);
+        let h = area_hessian(&mesh, &pos).unwrap();
+        let dir: Vec<DVec3> = (0..mesh.n_vertices())
+            .map(|v| DVec3::new(1.0, v as f64 * 0.37, -0.5 + (v % 3) as f64).normalize())
+            .collect();
+        let mut out = vec![0.0; h.pattern.nnz()];
+        h.fill_directional(&mesh, &pos, &dir, &mut out).unwrap();
+        let p = h.pattern.symbolic();
+        let mut worst: f64 = 0.0;
+        for j in 0..p.ncols() {
+            for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
+                let exact = dir[i].dot(h.blocks[s] * dir[j]);
+                worst = worst.max((out[s] - exact).abs());
+            }
+        }
+        assert!(worst < 1e-13, "{worst}");
     }
 
     #[test]
