@@ -816,7 +816,7 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
             break Ok(NewtonEnd::Done(stop));
         }
         let iteration = run.iterations() + 1;
-        let g = geometry::area_gradient(mesh, &run.m);
+        let g = run.gradient.clone();
         sys.set_frames(mesh, &run.m)?;
         let (gn, gr) = sys.split_norms(&g);
         // Normal steps while the gradient is mostly normal and they keep at least halving it.

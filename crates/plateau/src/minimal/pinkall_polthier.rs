@@ -535,6 +535,8 @@ pub(crate) struct Run<'a> {
     pub(crate) settings: &'a MinimalSettings,
     pub(crate) m: Positions,
     pub(crate) area: f64,
+    /// ∇area (eq. (3.3)) of the current surface on the current connectivity.
+    pub(crate) gradient: VertexData<DVec3>,
     pub(crate) gradient_norm: f64,
     pub(crate) initial_gradient_norm: f64,
     pub(crate) initial_area: f64,
@@ -576,6 +578,7 @@ impl<'a> Run<'a> {
             settings,
             m,
             area,
+            gradient: g,
             gradient_norm: gn,
             initial_gradient_norm: gn,
             initial_area: area,
@@ -626,10 +629,8 @@ impl<'a> Run<'a> {
         self.area_increases
             .extend(area_increase(iteration, self.area, area));
         let step = max_displacement(&self.m, &m_next);
-        self.gradient_norm = free_gradient_norm(
-            &self.problem.conditions,
-            &geometry::area_gradient(mesh, &m_next),
-        );
+        self.gradient = geometry::area_gradient(mesh, &m_next);
+        self.gradient_norm = free_gradient_norm(&self.problem.conditions, &self.gradient);
         self.area = area;
         self.m = m_next;
         let ratio = self.ratio();
@@ -686,10 +687,8 @@ impl<'a> Run<'a> {
             self.mesh = out.mesh;
             self.flips += out.flips;
             self.last_map = None;
-            self.gradient_norm = free_gradient_norm(
-                &self.problem.conditions,
-                &geometry::area_gradient(&self.mesh, &self.m),
-            );
+            self.gradient = geometry::area_gradient(&self.mesh, &self.m);
+            self.gradient_norm = free_gradient_norm(&self.problem.conditions, &self.gradient);
             self.area = geometry::total_area(&self.mesh, &self.m);
         }
         Ok(out.flips)
