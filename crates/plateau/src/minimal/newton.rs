@@ -18,8 +18,8 @@
 //! (area barely changes when vertices slide along the surface). Newton's phase takes *normal
 //! steps* — the normal block alone, refactored each step, as cheap as a Pinkall–Polthier step —
 //! while the gradient is mostly normal, then *full steps*: conjugate gradients on the whole
-//! system preconditioned by the two blocks' factorisations, each followed by normal corrections
-//! with the same normal factor. The tangential factor is kept from step to step while it
+//! system preconditioned by the two blocks' factorisations, each followed by chord corrections
+//! with the same factors (one block-Jacobi step, then normal steps). The tangential factor is kept from step to step while it
 //! preconditions well. Each block's sparsity pattern is fixed between connectivity changes, so
 //! its symbolic factorisation (AMD, or nested dissection of the vertex graph on large blocks) is
 //! computed once per connectivity. The measurements behind the split are in the docs of the
@@ -671,6 +671,27 @@ impl NewtonSystem {
         Ok(delta)
     }
 
+    /// The block-Jacobi step δ = −(N K_nn⁻¹ Nᵀ + R K_rr⁻¹ Rᵀ) g with both blocks' current
+    /// factors, the two solves in parallel.
+    fn block_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
+        let mut xn = vec![0.0; self.normal.n_dofs];
+        let mut xr = vec![0.0; self.rest.n_dofs];
+        self.normal.gather(&self.basis, g.as_slice(), &mut xn);
+        self.rest.gather(&self.basis, g.as_slice(), &mut xr);
+        xn.iter_mut().chain(xr.iter_mut()).for_each(|a| *a = -*a);
+        let (a, b) = rayon::join(
+            || self.normal.solve_in_place(&mut xn),
+            || self.rest.solve_in_place(&mut xr),
+        );
+        a.and(b)?;
+        let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
+        self.normal
+            .scatter_add(&self.basis, &xn, delta.as_mut_slice());
+        self.rest
+            .scatter_add(&self.basis, &xr, delta.as_mut_slice());
+        Ok(delta)
+    }
+
     /// The full Newton step δ = −B K⁻¹ Bᵀg by conjugate gradients on K preconditioned by the
     /// two blocks' factorisations, to the relative residual `tolerance` (or `max_iterations`).
     fn full_step(
@@ -884,7 +905,7 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
             break Ok(NewtonEnd::Done(stop));
         };
         let trial = if stage == Stage::Full {
-            normal_correction(run, mesh, &sys, trial)?
+            chord_corrections(run, mesh, &sys, trial)?
         } else {
             trial
         };
@@ -919,11 +940,21 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
     result
 }
 
-/// After a full step $x_1$: normal steps $x_{k+1} = x_k - N K_{nn}^{-1}N^\top\nabla\operatorname{area}(x_k)$
-/// with the step's own normal factorisation, each kept if it lowers the free gradient norm. A long
-/// tangential step leaves the vertices off the surface by about κ|δ|²/2, which shows as a normal
-/// gradient; this removes most of it for the price of a back-substitution.
-fn normal_correction(
+/// After a full step $x_1$, chord corrections with the step's own factorisations and frames, each
+/// kept if it lowers the free gradient norm without raising the area:
+///
+/// 1. one block-Jacobi step $x_2 = x_1 - (N K_{nn}^{-1}N^\top + R K_{rr}^{-1}R^\top)
+///    \nabla\operatorname{area}(x_1)$: one more preconditioned iteration on what the
+///    conjugate gradients left, tangential part included (the tangential Schur complement is
+///    close to $K_{rr}$). After a long step it is rejected: the frames have turned with the
+///    surface, and $K_{rr}$'s small eigenvalues amplify the normal error seen in them.
+/// 2. normal steps $x_{k+1} = x_k - N K_{nn}^{-1}N^\top\nabla\operatorname{area}(x_k)$ while
+///    they at least halve it. A long tangential step leaves the vertices off the surface by
+///    about κ|δ|²/2, which shows as a normal gradient; each costs a back-substitution.
+///
+/// On the 50k catenoid the block step ends the run one full step earlier: without it the
+/// tangential residual of the second full step stays at 1.5× the target.
+fn chord_corrections(
     run: &Run<'_>,
     mesh: &SurfaceMesh,
     sys: &NewtonSystem,
@@ -935,40 +966,43 @@ fn normal_correction(
     let mut norm = free_gradient_norm(conditions, &g);
     // Nothing to correct once the full step has converged.
     let done = run.settings.tolerance * run.initial_gradient_norm;
-    for _ in 0..MAX_CORRECTIONS {
+    for k in 0..MAX_CORRECTIONS {
         if norm <= done {
             break;
         }
-        let delta = sys.normal_step(&g)?;
+        let block = k == 0;
+        let delta = if block {
+            sys.block_step(&g)?
+        } else {
+            sys.normal_step(&g)?
+        };
         let next: Positions = x
             .as_slice()
             .iter()
             .zip(delta.as_slice())
             .map(|(x, d)| *x + *d)
             .collect();
-        if !geometry::degenerate_faces(mesh, &next, run.settings.degenerate_tolerance).is_empty()
-            || area_change(mesh, &x, &delta, 1.0)
-                > 1e3 * f64::EPSILON * area_change_scale(mesh, &x, &delta)
+        let mut gain = f64::INFINITY;
+        if geometry::degenerate_faces(mesh, &next, run.settings.degenerate_tolerance).is_empty()
+            && area_change(mesh, &x, &delta, 1.0)
+                <= 1e3 * f64::EPSILON * area_change_scale(mesh, &x, &delta)
         {
-            break;
+            let g_next = geometry::area_gradient(mesh, &next);
+            let norm_next = free_gradient_norm(conditions, &g_next);
+            if norm_next < norm {
+                gain = norm_next / norm;
+                (x, g, norm) = (next, g_next, norm_next);
+            }
         }
-        let g_next = geometry::area_gradient(mesh, &next);
-        let norm_next = free_gradient_norm(conditions, &g_next);
-        if norm_next.is_nan() || norm_next >= norm {
-            break;
-        }
-        let gain = norm_next / norm;
-        (x, g, norm) = (next, g_next, norm_next);
-        if gain > 0.5 {
+        if gain > 0.5 && !block {
             break;
         }
     }
     Ok(x)
 }
 
-/// Normal corrections after a full step, at most (each must lower the free gradient norm; they
-/// stop once one gains less than a factor 2).
-const MAX_CORRECTIONS: usize = 3;
+/// Chord corrections after a full step, at most (see [`chord_corrections`]).
+const MAX_CORRECTIONS: usize = 6;
 
 /// Backtracking from the full step δ: the first t = 1, ½, ¼, … whose surface has no degenerate
 /// face and satisfies the Armijo condition on the area (or, where the predicted decrease is below
@@ -1461,6 +1495,26 @@ mod tests {
             // A normal step moves each free vertex along its own normal only.
             assert!(d.cross(sys.basis[v][0]).length() < 1e-14 * scale.max(1.0));
         }
+        // The block-Jacobi step solves each diagonal block alone (the rest block in single
+        // precision), so it keeps the normal step and adds the tangential block's solve.
+        let krr = faer::Mat::<f64>::from_fn(nr, nr, |i, j| k[(nn + i, nn + j)]);
+        let xr = krr
+            .partial_piv_lu()
+            .solve(&faer::Mat::<f64>::from_fn(nr, 1, |i, _| rhs[(nn + i, 0)]));
+        let xs: Vec<f64> = (0..nr).map(|i| xr[(i, 0)]).collect();
+        let mut exact_b = exact_n;
+        sys.rest.scatter_add(&sys.basis, &xs, &mut exact_b);
+        let block = sys.block_step(&g).unwrap();
+        let mut tangential = 0.0_f64;
+        let mut coupling = 0.0_f64;
+        for (v, (d, e)) in block.as_slice().iter().zip(&exact_b).enumerate() {
+            assert!((*d - *e).length() < 1e-4 * scale, "{d} vs {e}");
+            tangential = tangential.max((*d - d.dot(sys.basis[v][0]) * sys.basis[v][0]).length());
+            coupling = coupling.max((*d - exact[v]).length());
+        }
+        assert!(tangential > 1e-3 * scale, "tangential part {tangential}");
+        // It is not the Newton step: the blocks are coupled on this bumpy grid.
+        assert!(coupling > 1e-3 * scale, "{coupling}");
     }
 
     #[test]
