@@ -217,18 +217,48 @@ pub fn vertex_angle_defects(mesh: &SurfaceMesh, pos: &Positions) -> VertexData<f
 
 /// The smallest interior angle over all triangles, in radians (`None` for a mesh without faces).
 pub fn min_angle(mesh: &SurfaceMesh, pos: &Positions) -> Option<f64> {
-    // A triangle's smallest angle is opposite its shortest edge: one atan2 per face.
-    mesh.faces()
-        .map(|f| {
-            let c = corners(mesh, pos, f);
-            let opposite = |k: usize| (c[(k + 2) % 3] - c[(k + 1) % 3]).length_squared();
-            let k = (0..3)
-                .min_by(|&a, &b| opposite(a).total_cmp(&opposite(b)))
-                .unwrap_or(0);
-            let (u, v) = (c[(k + 1) % 3] - c[k], c[(k + 2) % 3] - c[k]);
-            u.cross(v).length().atan2(u.dot(v))
-        })
-        .min_by(f64::total_cmp)
+    // A triangle's smallest angle is opposite its shortest edge. Angles in (0, π) fall as their
+    // cotangent u·v/|u×v| grows, and so as cot·|cot| = (u·v)|u·v|/|u×v|² grows: the smallest
+    // angle of the mesh is that of the face with the largest such key, and one atan2 (of that
+    // face) gives it.
+    let smallest = |f: FaceId| {
+        let [a, b, c] = corners(mesh, pos, f);
+        let (ab, bc, ca) = (b - a, c - b, a - c);
+        let (lab, lbc, lca) = (
+            ab.length_squared(),
+            bc.length_squared(),
+            ca.length_squared(),
+        );
+        // The corner opposite the shortest edge, with its two edges.
+        if lbc <= lab && lbc <= lca {
+            (ab, -ca)
+        } else if lca <= lab {
+            (bc, -ab)
+        } else {
+            (ca, -bc)
+        }
+    };
+    let mut worst: Option<(f64, FaceId)> = None;
+    let mut nan = None;
+    for f in mesh.faces() {
+        let (u, v) = smallest(f);
+        let (dot, cross2) = (u.dot(v), u.cross(v).length_squared());
+        // +∞ for a flat triangle (angle 0), also where two corners coincide.
+        let key = if cross2 == 0.0 {
+            f64::INFINITY
+        } else {
+            dot * dot.abs() / cross2
+        };
+        if key.is_nan() {
+            // A non-finite face: its angle is NaN, which counts only if no face has a number.
+            nan.get_or_insert(f);
+        } else if worst.is_none_or(|(w, _)| key > w) {
+            worst = Some((key, f));
+        }
+    }
+    let (_, f) = worst.or(nan.map(|f| (f64::NAN, f)))?;
+    let (u, v) = smallest(f);
+    Some(u.cross(v).length().atan2(u.dot(v)))
 }
 
 /// Mesh size h: the longest edge length (`0` for a mesh without edges).
@@ -509,6 +539,26 @@ mod tests {
             .fold(f64::INFINITY, f64::min);
         assert!(all < PI / 4.0 - 0.05);
         assert!((min_angle(&m, &p).unwrap() - all).abs() < 1e-15);
+        // A needle's angle, a collapsed triangle's zero, and a NaN corner skipped.
+        let m = SurfaceMesh::from_triangles(4, &[[0, 1, 2], [0, 2, 3]]).unwrap();
+        let needle = Positions::from_vec(vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(0.5, 1e-9, 0.0),
+            DVec3::new(0.5, -1.0, 0.0),
+        ]);
+        assert!((min_angle(&m, &needle).unwrap() - 2e-9).abs() < 1e-20);
+        let collapsed = Positions::from_vec(vec![DVec3::ZERO, DVec3::X, DVec3::X, DVec3::Y]);
+        assert_eq!(min_angle(&m, &collapsed), Some(0.0));
+        let nan = Positions::from_vec(vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::NAN]);
+        assert!((min_angle(&m, &nan).unwrap() - PI / 4.0).abs() < 1e-15);
+        assert_eq!(
+            min_angle(
+                &SurfaceMesh::from_triangles(0, &[]).unwrap(),
+                &Positions::from_vec(vec![])
+            ),
+            None
+        );
     }
 
     #[test]

@@ -100,21 +100,18 @@ fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
     let e: [DVec3; 3] = std::array::from_fn(|k| x[(k + 2) % 3] - x[(k + 1) % 3]);
     let u: [DVec3; 3] = std::array::from_fn(|k| e[k].cross(n));
     let nx = skew(n);
+    // [e_k]×(I − nnᵀ)[e_j]× = e_j e_kᵀ − (e_k·e_j) I + (e_k × n)(e_j × n)ᵀ.
+    let m = |k: usize, j: usize| {
+        outer(e[j], e[k]) + outer(u[k], u[j]) - DMat3::from_diagonal(DVec3::splat(e[k].dot(e[j])))
+    };
     let mut h = [[DMat3::ZERO; 3]; 3];
     for k in 0..3 {
-        for j in 0..3 {
-            let s = if j == (k + 2) % 3 {
-                0.5
-            } else if j == (k + 1) % 3 {
-                -0.5
-            } else {
-                0.0
-            };
-            // [e_k]×(I − nnᵀ)[e_j]× = e_j e_kᵀ − (e_k·e_j) I + (e_k × n)(e_j × n)ᵀ.
-            let m = outer(e[j], e[k]) + outer(u[k], u[j])
-                - DMat3::from_diagonal(DVec3::splat(e[k].dot(e[j])));
-            h[k][j] = nx * s - m * (0.5 / two_area);
-        }
+        let j = (k + 1) % 3;
+        h[k][k] = m(k, k) * (-0.5 / two_area);
+        h[k][j] = nx * -0.5 - m(k, j) * (0.5 / two_area);
+        // The Hessian is symmetric, and the transpose is exact: m(j, k) = m(k, j)ᵀ entry by
+        // entry, and s_jk [n]× = (s_kj [n]×)ᵀ.
+        h[j][k] = h[k][j].transpose();
     }
     Some(h)
 }
