@@ -37,9 +37,13 @@ use super::pinkall_polthier::{
 };
 use super::StopReason;
 use super::{IterationRecord, MinimalError, MinimalProblem, MinimalResult, MinimalSettings};
+use super::pinkall_polthier::tangent_basis;
+use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
-use crate::linalg::Condition;
-use crate::mesh::{SurfaceMesh, VertexData};
+use crate::linalg::{CholeskyOptions, Condition, Ldlt, SolveError, SymbolicCholesky};
+use crate::mesh::{SurfaceMesh, VertexData, VertexId};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use glam::DMat3;
 
 /// A constant-mean-curvature problem: a [`MinimalProblem`] with the volume constraint
 /// $\operatorname{vol}_c = V_0$ about the reference point c.
@@ -315,16 +319,13 @@ impl CmcRun<'_> {
     fn converged(&self) -> bool {
         self.already_converged || self.ratio() <= self.settings.tolerance
     }
-}
-
-impl Sink for CmcRun<'_> {
-    fn current(&self) -> &Positions {
-        &self.m
-    }
-    fn done(&self) -> bool {
-        self.converged() || self.history.len() >= self.settings.max_iterations
-    }
-    fn accept(&mut self, next: Positions, phase: Phase) -> Result<(), MinimalError> {
+    /// Records the accepted iterate `next` (with the Newton damping, if any).
+    fn accept_with(
+        &mut self,
+        next: Positions,
+        phase: Phase,
+        damping: Option<f64>,
+    ) -> Result<(), MinimalError> {
         let mesh = self.level.base.mesh;
         let iteration = self.history.len() + 1;
         check_degenerate(mesh, &next, self.settings.degenerate_tolerance, iteration)?;
@@ -345,7 +346,7 @@ impl Sink for CmcRun<'_> {
             gradient_ratio: self.ratio(),
             step,
             min_angle: geometry::min_angle(mesh, &self.m).unwrap_or(0.0),
-            damping: None,
+            damping,
         };
         (self.observer)(&record);
         self.history.push(record);
@@ -353,20 +354,33 @@ impl Sink for CmcRun<'_> {
     }
 }
 
-/// Minimises the area at prescribed volume (see the module docs): restores the volume of the
-/// initial surface, then runs Polak–Ribière+ conjugate gradients on the volume level set until
-/// the projected Lagrangian gradient $\max_v|r_v|$ is ≤ `tolerance` × its initial value.
-/// `settings.newton` and the switch settings are not used.
+impl Sink for CmcRun<'_> {
+    fn current(&self) -> &Positions {
+        &self.m
+    }
+    fn done(&self) -> bool {
+        self.converged() || self.history.len() >= self.settings.max_iterations
+    }
+    fn accept(&mut self, next: Positions, phase: Phase) -> Result<(), MinimalError> {
+        self.accept_with(next, phase, None)
+    }
+}
+
+/// Minimises the area at prescribed volume with the default [`CmcMethod::Newton`] (see the
+/// module docs): restores the volume of the initial surface, then iterates until the projected
+/// Lagrangian gradient $\max_v|r_v|$ is ≤ `tolerance` × its initial value. Of the Newton
+/// settings only `initial_damping` is used; the switch settings are not.
 ///
 /// # Errors
 /// As [`pinkall_polthier`](super::pinkall_polthier()), and
 /// [`MinimalError::VolumeRestoration`] if the initial surface cannot be brought to the prescribed
-/// volume (e.g. every vertex is fixed).
+/// volume (e.g. every vertex is fixed), [`MinimalError::Indefinite`] if no damping up to 1e8 makes
+/// the Newton system definite on the level set's tangent space.
 pub fn solve_cmc(
     problem: &CmcProblem,
     settings: &MinimalSettings,
 ) -> Result<CmcResult, MinimalError> {
-    solve_cmc_observed(problem, settings, |_| {})
+    solve_cmc_using(problem, settings, CmcMethod::default(), |_| {})
 }
 
 /// [`solve_cmc`], calling `observer` with the record of every iteration.
@@ -376,6 +390,19 @@ pub fn solve_cmc(
 pub fn solve_cmc_observed<'a>(
     problem: &'a CmcProblem,
     settings: &'a MinimalSettings,
+    observer: impl FnMut(&IterationRecord) + 'a,
+) -> Result<CmcResult, MinimalError> {
+    solve_cmc_using(problem, settings, CmcMethod::default(), observer)
+}
+
+/// [`solve_cmc_observed`] with the given method.
+///
+/// # Errors
+/// As [`solve_cmc`].
+pub fn solve_cmc_using<'a>(
+    problem: &'a CmcProblem,
+    settings: &'a MinimalSettings,
+    method: CmcMethod,
     observer: impl FnMut(&IterationRecord) + 'a,
 ) -> Result<CmcResult, MinimalError> {
     let mp = &problem.minimal;
@@ -416,23 +443,28 @@ pub fn solve_cmc_observed<'a>(
         observer: Box::new(observer),
         m,
     };
-    let mut level = VolumeLevel {
-        base: Conditions {
-            mesh,
-            conditions: &mp.conditions,
-        },
-        target: problem.volume,
-        reference: problem.reference,
-        lambda: 0.0,
-        iteration: 1,
+    let stop = match method {
+        CmcMethod::Newton => newton_iterations(&mut run)?,
+        CmcMethod::Ncg => {
+            let mut level = VolumeLevel {
+                base: Conditions {
+                    mesh,
+                    conditions: &mp.conditions,
+                },
+                target: problem.volume,
+                reference: problem.reference,
+                lambda: 0.0,
+                iteration: 1,
+            };
+            descend(
+                mesh,
+                &mut level,
+                &mut run,
+                Descent::PolakRibiere,
+                settings.degenerate_tolerance,
+            )?
+        }
     };
-    let stop = descend(
-        mesh,
-        &mut level,
-        &mut run,
-        Descent::PolakRibiere,
-        settings.degenerate_tolerance,
-    )?;
     let stop = if run.already_converged {
         StopReason::AlreadyConverged
     } else if run.converged() {
@@ -481,4 +513,353 @@ pub fn solve_cmc_observed<'a>(
         multiplier,
         mean_curvature: 0.5 * multiplier,
     })
+}
+
+/// Which method [`solve_cmc_using`] minimises with.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum CmcMethod {
+    /// Newton's method on the Lagrangian with the exact Hessians of area and volume (the
+    /// default; see [`solve_cmc`]).
+    #[default]
+    Newton,
+    /// Polak–Ribière+ nonlinear conjugate gradients on the volume level set.
+    Ncg,
+}
+
+/// The cross-product matrix $[v]_\times$, $[v]_\times w = v \times w$.
+fn skew(v: DVec3) -> DMat3 {
+    DMat3::from_cols(
+        DVec3::new(0.0, v.z, -v.y),
+        DVec3::new(-v.z, 0.0, v.x),
+        DVec3::new(v.y, -v.x, 0.0),
+    )
+}
+
+/// Smallest damping μ of the Newton system. It also keeps the translations, null modes of the
+/// Lagrangian of a closed surface, away from a zero pivot (see [`KktSystem::fill`]).
+const CMC_MIN_DAMPING: f64 = 1e-10;
+/// Largest damping tried before the Newton system is declared indefinite.
+const CMC_MAX_DAMPING: f64 = 1e8;
+
+/// The Newton system of the volume-constrained area on the admissible DOFs of Definition 47:
+/// $K = B^\top\bigl(\nabla^2 A - \lambda\nabla^2\operatorname{vol}_c + \mu\,(L + M/\ell^2)\otimes I_3\bigr)B$
+/// with B the orthonormal basis of each vertex's admissible directions, L the positive
+/// semidefinite cotan Laplacian (eq. (2.7)), M the lumped mass matrix and $\ell^2 = A/4\pi$.
+/// Lower triangle, one column per DOF, the DOFs of a vertex numbered together.
+struct KktSystem {
+    pattern: P1Pattern,
+    /// First DOF and number of DOFs of each vertex.
+    first: Vec<usize>,
+    count: Vec<usize>,
+    basis: Vec<[DVec3; 3]>,
+    /// The analysis of K's lower triangle (AMD), kept while the connectivity is.
+    symbolic: SymbolicCholesky,
+    matrix_pattern: SymbolicSparseColMat<usize>,
+    values: Vec<f64>,
+    stiffness: Vec<f64>,
+    volume_hessian: Vec<DMat3>,
+    area_hessian: Vec<DMat3>,
+    mass: Vec<f64>,
+}
+
+impl KktSystem {
+    fn new(mesh: &SurfaceMesh, conditions: &[Condition]) -> Result<Self, MinimalError> {
+        let pattern = P1Pattern::new(mesh);
+        let n = mesh.n_vertices();
+        let mut first = Vec::with_capacity(n);
+        let mut count = Vec::with_capacity(n);
+        let mut basis = Vec::with_capacity(n);
+        let mut dofs = 0;
+        for c in conditions {
+            let (k, b) = tangent_basis(c);
+            first.push(dofs);
+            count.push(k);
+            basis.push(b);
+            dofs += k;
+        }
+        // Column (j, b) holds the rows (i, a) with i adjacent to j (or i = j), row ≥ column.
+        // Vertex rows are sorted and the DOFs of a vertex consecutive, so the rows come sorted.
+        let p = pattern.symbolic();
+        let mut col_ptr = Vec::with_capacity(dofs + 1);
+        col_ptr.push(0usize);
+        let mut row_idx = Vec::new();
+        for j in 0..n {
+            for b in 0..count[j] {
+                let col = first[j] + b;
+                for &i in p.row_idx_of_col_raw(j) {
+                    for a in 0..count[i] {
+                        let row = first[i] + a;
+                        if row >= col {
+                            row_idx.push(row);
+                        }
+                    }
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let nnz = row_idx.len();
+        let matrix_pattern = SymbolicSparseColMat::new_checked(dofs, dofs, col_ptr, None, row_idx);
+        let symbolic = SymbolicCholesky::new(matrix_pattern.as_ref(), &CholeskyOptions::default())?;
+        let slots = pattern.nnz();
+        Ok(KktSystem {
+            first,
+            count,
+            basis,
+            symbolic,
+            matrix_pattern,
+            values: vec![0.0; nnz],
+            stiffness: vec![0.0; slots],
+            volume_hessian: vec![DMat3::ZERO; slots],
+            area_hessian: vec![DMat3::ZERO; slots],
+            mass: vec![0.0; n],
+            pattern,
+        })
+    }
+
+    fn dofs(&self) -> usize {
+        self.symbolic.n()
+    }
+
+    /// The admissible components $B_v^\top g_v$ of a vertex field, in DOF order.
+    fn restrict(&self, g: &VertexData<DVec3>) -> Vec<f64> {
+        let mut out = vec![0.0; self.dofs()];
+        for (v, gv) in g.as_slice().iter().enumerate() {
+            for a in 0..self.count[v] {
+                out[self.first[v] + a] = self.basis[v][a].dot(*gv);
+            }
+        }
+        out
+    }
+
+    /// The displacement $B\delta$ of DOF values δ.
+    fn extend(&self, d: &[f64]) -> VertexData<DVec3> {
+        (0..self.first.len())
+            .map(|v| {
+                (0..self.count[v]).fold(DVec3::ZERO, |s, a| {
+                    s + d[self.first[v] + a] * self.basis[v][a]
+                })
+            })
+            .collect()
+    }
+
+    /// Recomputes the Hessians of area and volume, the cotan Laplacian and the lumped mass at
+    /// `pos` (the volume about `reference`).
+    fn linearise(
+        &mut self,
+        mesh: &SurfaceMesh,
+        pos: &Positions,
+        reference: DVec3,
+    ) -> Result<(), MinimalError> {
+        let h = super::newton::area_hessian(mesh, pos)?;
+        let p = self.pattern.symbolic();
+        for j in 0..p.ncols() {
+            for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
+                self.area_hessian[s] = h
+                    .block(VertexId(i as u32), VertexId(j as u32))
+                    .unwrap_or(DMat3::ZERO);
+            }
+        }
+        // ∂²vol/∂x_k∂x_{k+1} = −[x_{k+2} − c]ₓ/6, from ∇_k vol = (x_{k+1} − c)×(x_{k+2} − c)/6
+        // (eq. (3.5)); the diagonal blocks vanish, vol being linear in each corner.
+        self.volume_hessian.fill(DMat3::ZERO);
+        let slots = self.pattern.halfedge_slots();
+        for (f, t) in mesh.triangles().iter().enumerate() {
+            for k in 0..3 {
+                let opposite = pos[t[(k + 2) % 3]] - reference;
+                let block = skew(opposite) * (-1.0 / 6.0);
+                let [a, b] = slots[3 * f + k]; // halfedge k: corner k → k+1, slots (k, k+1), (k+1, k)
+                self.volume_hessian[a as usize] += block;
+                self.volume_hessian[b as usize] += block.transpose();
+            }
+        }
+        self.pattern
+            .stiffness_values(mesh, pos, &mut self.stiffness)?;
+        self.mass = crate::fem::p1_mass_lumped(mesh, pos)?.into_vec();
+        Ok(())
+    }
+
+    /// Fills K for multiplier λ and damping μ (see [`KktSystem`]). The mass term keeps the
+    /// translations of a closed surface, along which area and volume are invariant and the
+    /// Hessians and L vanish, off a zero pivot.
+    fn fill(&mut self, lambda: f64, mu: f64) {
+        let area: f64 = self.mass.iter().sum();
+        let sigma = if area > 0.0 {
+            4.0 * std::f64::consts::PI / area
+        } else {
+            0.0
+        };
+        let p = self.pattern.symbolic();
+        let diag = self.pattern.diagonal_slots();
+        let col_ptr = self.matrix_pattern.col_ptr();
+        let mut cursor: Vec<usize> = col_ptr[..col_ptr.len() - 1].to_vec();
+        for j in 0..p.ncols() {
+            for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
+                let mut scalar = mu * self.stiffness[s];
+                if diag[j] as usize == s {
+                    scalar += mu * sigma * self.mass[j];
+                }
+                let block = self.area_hessian[s] - lambda * self.volume_hessian[s]
+                    + DMat3::from_diagonal(DVec3::splat(scalar));
+                for b in 0..self.count[j] {
+                    let col = self.first[j] + b;
+                    let mb = block * self.basis[j][b];
+                    for a in 0..self.count[i] {
+                        if self.first[i] + a >= col {
+                            self.values[cursor[col]] = self.basis[i][a].dot(mb);
+                            cursor[col] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        debug_assert!(cursor.iter().zip(&col_ptr[1..]).all(|(c, e)| c == e));
+    }
+
+    fn matrix(&self) -> SparseColMatRef<'_, usize, f64> {
+        SparseColMatRef::new(self.matrix_pattern.as_ref(), &self.values)
+    }
+}
+
+/// The Newton direction at `x`: the solution δ of the linearised optimality system
+/// $K\delta - \nu\,B^\top\nabla\operatorname{vol}_c = -B^\top\nabla A$,
+/// $\langle B^\top\nabla\operatorname{vol}_c, \delta\rangle = V_0 - \operatorname{vol}_c(x)$
+/// by the Schur complement on one factorisation of K: with $p = K^{-1}B^\top\nabla A$ and
+/// $q = K^{-1}B^\top\nabla\operatorname{vol}_c$, $\nu = (\langle g_V, p\rangle - c)/\langle g_V, q\rangle$
+/// and $\delta = \nu q - p$. `None` when K is not positive definite on the tangent space of the
+/// volume level set: by Haynsworth's inertia additivity the bordered matrix has exactly one
+/// negative eigenvalue iff K has none, or K has one and $\langle g_V, K^{-1}g_V\rangle < 0$.
+fn newton_direction(
+    sys: &mut KktSystem,
+    ldlt: &mut Option<Ldlt>,
+    ga: &[f64],
+    gv: &[f64],
+    defect: f64,
+) -> Result<Option<Vec<f64>>, MinimalError> {
+    let factored = match ldlt {
+        Some(f) => f.refactor(sys.matrix()),
+        None => Ldlt::factor(&sys.symbolic, sys.matrix()).map(|f| {
+            *ldlt = Some(f);
+        }),
+    };
+    match factored {
+        Ok(()) => {}
+        Err(SolveError::Singular) => return Ok(None),
+        Err(e) => return Err(e.into()),
+    }
+    let Some(f) = ldlt.as_ref() else {
+        return Ok(None);
+    };
+    let negative = f.inertia().negative;
+    if negative > 1 {
+        return Ok(None);
+    }
+    let n = sys.dofs();
+    let mut rhs = faer::Mat::<f64>::from_fn(n, 2, |i, j| if j == 0 { ga[i] } else { gv[i] });
+    f.solve_in_place(rhs.as_mut())?;
+    let (mut vp, mut vq) = (0.0, 0.0);
+    for (i, g) in gv.iter().enumerate() {
+        vp += g * rhs[(i, 0)];
+        vq += g * rhs[(i, 1)];
+    }
+    if !(vq.is_finite() && vp.is_finite()) || vq == 0.0 || (negative == 1) != (vq < 0.0) {
+        return Ok(None);
+    }
+    let nu = (vp - defect) / vq;
+    Ok(Some(
+        (0..n).map(|i| nu * rhs[(i, 1)] - rhs[(i, 0)]).collect(),
+    ))
+}
+
+/// The Newton iteration of [`solve_cmc`] from the restored start `run.m`.
+fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, MinimalError> {
+    let mesh = run.level.base.mesh;
+    let conditions = run.level.base.conditions;
+    let (reference, target) = (run.level.reference, run.level.target);
+    let settings = run.settings;
+    let mut sys = KktSystem::new(mesh, conditions)?;
+    let mut ldlt: Option<Ldlt> = None;
+    let mut mu = settings.initial_damping.max(CMC_MIN_DAMPING);
+    while !run.done() {
+        let iteration = run.history.len() + 1;
+        let x = run.m.clone();
+        let ga_full = geometry::area_gradient(mesh, &x);
+        let gv_full = geometry::volume_gradient(mesh, &shifted(&x, reference));
+        let (ga, gv) = (sys.restrict(&ga_full), sys.restrict(&gv_full));
+        let vv: f64 = gv.iter().map(|g| g * g).sum();
+        let lambda = if vv > 0.0 {
+            ga.iter().zip(&gv).map(|(a, v)| a * v).sum::<f64>() / vv
+        } else {
+            0.0
+        };
+        let defect = cone_volume_about(mesh, &x, reference).0 - target;
+        sys.linearise(mesh, &x, reference)?;
+        let delta = loop {
+            if mu > CMC_MAX_DAMPING {
+                return Err(MinimalError::Indefinite { iteration, mu });
+            }
+            sys.fill(lambda, mu);
+            match newton_direction(&mut sys, &mut ldlt, &ga, &gv, defect)? {
+                Some(d) => break d,
+                None => mu *= 4.0,
+            }
+        };
+        let d = sys.extend(&delta);
+        let Some((next, t)) = cmc_line_search(run, &ga_full, &gv_full, lambda, &d)? else {
+            return Ok(Some(StopReason::LineSearchFailed));
+        };
+        run.accept_with(next, Phase::Newton, Some(mu))?;
+        mu = if t == 1.0 {
+            (mu * 0.1).max(CMC_MIN_DAMPING)
+        } else {
+            mu * 4.0
+        };
+    }
+    Ok(None)
+}
+
+/// Backtracking from the Newton displacement d: the first t = 1, ½, ¼, … whose trial point,
+/// restored to the prescribed volume, has no degenerate face and satisfies the Armijo condition
+/// on the Lagrangian $A - \lambda(\operatorname{vol}_c - V_0)$ with λ frozen at x (where the
+/// predicted decrease is below round-off: lowers $\max_v|r_v|$). `None` after 40 halvings.
+fn cmc_line_search(
+    run: &CmcRun<'_>,
+    ga: &VertexData<DVec3>,
+    gv: &VertexData<DVec3>,
+    lambda: f64,
+    d: &VertexData<DVec3>,
+) -> Result<Option<(Positions, f64)>, MinimalError> {
+    let level = &run.level;
+    let mesh = level.base.mesh;
+    let x = &run.m;
+    let (mut slope, mut scale) = (0.0, 0.0);
+    for ((a, v), d) in ga.as_slice().iter().zip(gv.as_slice()).zip(d.as_slice()) {
+        slope += (*a - lambda * *v).dot(*d);
+        scale += a.length() * d.length();
+    }
+    let resolvable = -slope > 1e3 * f64::EPSILON * scale;
+    let mut t = 1.0;
+    for _ in 0..40 {
+        let y = level.base.step(x, d, t);
+        // A failed restoration only shortens the step.
+        if let Ok(z) = level.restore(y) {
+            let degenerate =
+                !geometry::degenerate_faces(mesh, &z, run.settings.degenerate_tolerance)
+                    .is_empty();
+            if !degenerate {
+                let accept = if resolvable {
+                    let merit = area_change(mesh, x, &z)
+                        - lambda * volume_change(mesh, x, &z, level.reference);
+                    merit <= 1e-4 * t * slope
+                } else {
+                    max_norm(&lagrangian_gradient(level, &z).0) < run.gradient_norm
+                };
+                if accept {
+                    return Ok(Some((z, t)));
+                }
+            }
+        }
+        t *= 0.5;
+    }
+    Ok(None)
 }

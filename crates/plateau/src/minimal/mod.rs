@@ -33,7 +33,10 @@ pub mod pinkall_polthier;
 pub mod schwarz;
 pub mod symmetry_lines;
 
-pub use cmc::{solve_cmc, solve_cmc_observed, volume_multiplier, CmcProblem, CmcResult};
+pub use cmc::{
+    solve_cmc, solve_cmc_observed, solve_cmc_using, volume_multiplier, CmcMethod, CmcProblem,
+    CmcResult,
+};
 pub use conjugate_surface::{conjugate_surface, ConjugateSurface, MidpointMesh};
 pub use descent::{
     area_change, gradient_descent, gradient_descent_observed, nonlinear_cg, nonlinear_cg_observed,
