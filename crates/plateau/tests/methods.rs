@@ -6,8 +6,8 @@ use plateau::geometry::{self, DVec3, Positions};
 use plateau::linalg::Condition;
 use plateau::minimal::{
     self, area_change, default_time_step, gradient_descent, mean_curvature_flow, nonlinear_cg,
-    solve_cmc, solve_minimal, volume_multiplier, CmcProblem, MinimalError, MinimalProblem,
-    MinimalResult, MinimalSettings, Phase, StopReason,
+    solve_cmc, solve_cmc_using, solve_minimal, volume_multiplier, CmcMethod, CmcProblem,
+    MinimalError, MinimalProblem, MinimalResult, MinimalSettings, Phase, StopReason,
 };
 use plateau::shapes::{self, Cylinder};
 use std::f64::consts::PI;
@@ -286,6 +286,10 @@ fn a_cube_relaxed_at_volume_one_tends_to_the_round_sphere() {
     let mut multipliers = Vec::new();
     for n in [2, 4, 8] {
         let p = CmcProblem::new(cube(n), 1.0, DVec3::ZERO).unwrap();
+        // The conjugate-gradient path reaches the same surface as Newton's default.
+        let ncg = solve_cmc_using(&p, &settings(1e-8), CmcMethod::Ncg, |_| {}).unwrap();
+        assert!(ncg.result.converged, "n = {n}: {:?}", ncg.result.stop);
+        assert!(ncg.result.history.iter().all(|h| h.phase == Phase::Ncg));
         let r = solve_cmc(&p, &settings(1e-8)).unwrap();
         let res = &r.result;
         assert!(
@@ -293,7 +297,15 @@ fn a_cube_relaxed_at_volume_one_tends_to_the_round_sphere() {
             "n = {n}: {:?} ratio {:e}",
             res.stop, res.gradient_ratio
         );
-        assert!(res.history.iter().all(|h| h.phase == Phase::Ncg));
+        assert!(res.history.iter().all(|h| h.phase == Phase::Newton));
+        let rel = (ncg.result.final_area - res.final_area).abs() / res.final_area;
+        assert!(
+            rel < 1e-9,
+            "n = {n}: NCG area {} vs Newton {}",
+            ncg.result.final_area,
+            res.final_area
+        );
+        assert!((ncg.multiplier - r.multiplier).abs() < 1e-6 * r.multiplier);
         assert!(
             (r.volume - 1.0).abs() <= 1e-12,
             "n = {n}: volume {}",
@@ -338,6 +350,90 @@ fn a_cube_relaxed_at_volume_one_tends_to_the_round_sphere() {
         lerr[2] < lerr[0] && lerr[2] < 0.01 * target,
         "{multipliers:?} vs {target}"
     );
+}
+
+/// The largest $|\nabla_v A - \lambda\nabla_v V|$ over the vertices of a closed free surface,
+/// from the gradients of Polthier eq. (3.3) and (3.5) directly.
+fn lagrangian_residual(p: &MinimalProblem, pos: &Positions, lambda: f64) -> f64 {
+    let ga = geometry::area_gradient(&p.mesh, pos);
+    let gv = geometry::volume_gradient(&p.mesh, pos);
+    ga.as_slice()
+        .iter()
+        .zip(gv.as_slice())
+        .map(|(a, v)| (*a - lambda * *v).length())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_finer_cube_at_volume_one_converges_to_the_sphere_with_lambda_two_over_r() {
+    // n = 16 (1538 vertices), where the conjugate gradients stall near the cube's corners.
+    let radius = (3.0 / (4.0 * PI)).cbrt(); // the ball of volume 1
+    let sphere_area = 4.0 * PI * radius * radius;
+    let mp = cube(16);
+    let p = CmcProblem::new(mp.clone(), 1.0, DVec3::ZERO).unwrap();
+    let tolerance = 1e-10;
+    let r = solve_cmc(&p, &settings(tolerance)).unwrap();
+    let res = &r.result;
+    assert!(
+        res.stop == StopReason::Converged && res.converged,
+        "{:?} after {} iterations, ratio {:e}",
+        res.stop,
+        res.iterations,
+        res.gradient_ratio
+    );
+    assert!(
+        res.gradient_ratio <= tolerance,
+        "ratio {:e}",
+        res.gradient_ratio
+    );
+    assert!(res.iterations < 100, "{} iterations", res.iterations);
+    assert!((r.volume - 1.0).abs() <= 1e-12, "volume {}", r.volume);
+    // Critical at volume 1, measured independently of the solver: the Lagrangian gradient
+    // ∇A − λ∇V with the reported λ, against that of the cube (volume 1 already, so the start).
+    let lambda0 = volume_multiplier(&mp.mesh, &mp.initial, &mp.conditions, DVec3::ZERO).unwrap();
+    let r0 = lagrangian_residual(&mp, &mp.initial, lambda0);
+    let r1 = lagrangian_residual(&mp, &res.positions, r.multiplier);
+    assert!(
+        r1 <= 1.01 * tolerance * r0,
+        "residual {r1:e} vs initial {r0:e}"
+    );
+    // Above the round sphere's area (the isoperimetric inequality) and within 1e-3 of it.
+    let rel = (res.final_area - sphere_area) / sphere_area;
+    assert!(
+        rel > 0.0 && rel < 1e-3,
+        "area {} vs sphere {sphere_area}",
+        res.final_area
+    );
+    // λ = 2/R = 2H: a sign error or λ = H = 1/R would be off by 100% or 50%.
+    let target = 2.0 / radius;
+    assert!(
+        (r.multiplier - target).abs() < 1e-2 * target,
+        "λ {} vs 2/R = {target}",
+        r.multiplier
+    );
+    assert!((r.mean_curvature - 1.0 / radius).abs() < 1e-2 / radius);
+    // Euler's relation for the homogeneous A and V at a critical point: λ = 2A/(3V).
+    let euler = 2.0 * res.final_area / (3.0 * r.volume);
+    assert!(
+        (r.multiplier - euler).abs() < 1e-9 * euler,
+        "λ {} vs {euler}",
+        r.multiplier
+    );
+    // The vertices lie near the sphere of radius R about their centroid.
+    let n = res.positions.len() as f64;
+    let centre = res
+        .positions
+        .as_slice()
+        .iter()
+        .fold(DVec3::ZERO, |s, q| s + *q)
+        / n;
+    let worst = res
+        .positions
+        .as_slice()
+        .iter()
+        .map(|q| ((*q - centre).length() - radius).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 5e-3 * radius, "distance to the sphere {worst:e}");
 }
 
 #[test]
@@ -483,6 +579,17 @@ fn bad_input_gives_typed_errors() {
         solve_cmc(&cmc, &MinimalSettings::default()),
         Err(MinimalError::VolumeRestoration { iteration: 0, .. })
     ));
+    // Nor for the volume-constrained Newton: the stop reason and the ratio reached say how far
+    // it got.
+    let p = CmcProblem::new(cube(4), 1.0, DVec3::ZERO).unwrap();
+    let limited = MinimalSettings {
+        max_iterations: 2,
+        ..Default::default()
+    };
+    let r = solve_cmc(&p, &limited).unwrap();
+    assert!(!r.result.converged && r.result.stop == StopReason::MaxIterations);
+    assert_eq!(r.result.iterations, 2);
+    assert!(r.result.gradient_ratio > limited.tolerance && r.result.gradient_ratio < 1.0);
     // An iteration limit is not an error: the ratio is reported.
     let r = gradient_descent(
         &catenoid_problem(16, 4),

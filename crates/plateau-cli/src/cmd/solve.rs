@@ -70,10 +70,14 @@ fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
         None => problem.solver.method,
     };
     let newton_at_once = method == Method::Newton;
-    if let (Some(v), false) = (problem.constraint.volume, method == Method::Ncg) {
+    if let (Some(v), false) = (
+        problem.constraint.volume,
+        matches!(method, Method::Newton | Method::Ncg),
+    ) {
         anyhow::bail!(
             "constraint.volume = {v} with solver.method = {} (volume-constrained problems are \
-             solved by `ncg`: set it in the problem file or pass --method ncg)",
+             solved by `newton` or `ncg`: set it in the problem file or pass --method newton or \
+             --method ncg)",
             method.name()
         );
     }
@@ -244,7 +248,12 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
     let result = match (setup.volume, setup.method) {
         (Some(v), _) => {
             let problem = CmcProblem::new(p.clone(), v, geometry::DVec3::ZERO)?;
-            minimal::solve_cmc_observed(&problem, settings, observe).map(|r| {
+            let method = if setup.method == Method::Ncg {
+                minimal::CmcMethod::Ncg
+            } else {
+                minimal::CmcMethod::Newton
+            };
+            minimal::solve_cmc_using(&problem, settings, method, observe).map(|r| {
                 let out = r.result.clone();
                 cmc = Some(r);
                 out

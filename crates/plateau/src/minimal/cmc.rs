@@ -35,12 +35,14 @@ use super::descent::{
 use super::pinkall_polthier::{
     area_increase, check_degenerate, max_displacement, project, AreaIncrease, LevelRecord, Phase,
 };
+use super::pinkall_polthier::{tangent_basis, NewtonOrdering};
 use super::StopReason;
 use super::{IterationRecord, MinimalError, MinimalProblem, MinimalResult, MinimalSettings};
-use super::pinkall_polthier::tangent_basis;
 use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
-use crate::linalg::{CholeskyOptions, Condition, Ldlt, SolveError, SymbolicCholesky};
+use crate::linalg::{
+    CholeskyOptions, Condition, Ldlt, SolveError, SymbolicCholesky, SymmetricOrdering,
+};
 use crate::mesh::{SurfaceMesh, VertexData, VertexId};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use glam::DMat3;
@@ -564,7 +566,12 @@ struct KktSystem {
 }
 
 impl KktSystem {
-    fn new(mesh: &SurfaceMesh, conditions: &[Condition]) -> Result<Self, MinimalError> {
+    fn new(
+        mesh: &SurfaceMesh,
+        conditions: &[Condition],
+        pos: &Positions,
+        ordering: NewtonOrdering,
+    ) -> Result<Self, MinimalError> {
         let pattern = P1Pattern::new(mesh);
         let n = mesh.n_vertices();
         let mut first = Vec::with_capacity(n);
@@ -600,7 +607,30 @@ impl KktSystem {
         }
         let nnz = row_idx.len();
         let matrix_pattern = SymbolicSparseColMat::new_checked(dofs, dofs, col_ptr, None, row_idx);
-        let symbolic = SymbolicCholesky::new(matrix_pattern.as_ref(), &CholeskyOptions::default())?;
+        // Fill-reducing ordering of the vertex graph, each vertex's DOFs kept together (its
+        // blocks are dense): AMD unless nested dissection is asked for. On the cube at n = 32
+        // (18k DOFs) either took 3.6 s, and AMD of the DOF graph itself 5.2 s.
+        let order: Vec<usize> = match ordering {
+            NewtonOrdering::NestedDissection => {
+                crate::linalg::nested_dissection::nested_dissection(p, pos.as_slice())?
+            }
+            _ => SymbolicCholesky::new(p, &CholeskyOptions::default())?
+                .permutation()
+                .map_or_else(|| (0..n).collect(), <[usize]>::to_vec),
+        };
+        let ordering = SymmetricOrdering::Custom(
+            order
+                .iter()
+                .flat_map(|&v| first[v]..first[v] + count[v])
+                .collect(),
+        );
+        let symbolic = SymbolicCholesky::new(
+            matrix_pattern.as_ref(),
+            &CholeskyOptions {
+                ordering,
+                ..Default::default()
+            },
+        )?;
         let slots = pattern.nnz();
         Ok(KktSystem {
             first,
@@ -777,7 +807,7 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
     let conditions = run.level.base.conditions;
     let (reference, target) = (run.level.reference, run.level.target);
     let settings = run.settings;
-    let mut sys = KktSystem::new(mesh, conditions)?;
+    let mut sys = KktSystem::new(mesh, conditions, &run.m, settings.newton_ordering)?;
     let mut ldlt: Option<Ldlt> = None;
     let mut mu = settings.initial_damping.max(CMC_MIN_DAMPING);
     while !run.done() {
@@ -794,6 +824,7 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
         };
         let defect = cone_volume_about(mesh, &x, reference).0 - target;
         sys.linearise(mesh, &x, reference)?;
+        let mut retried = false;
         let delta = loop {
             if mu > CMC_MAX_DAMPING {
                 return Err(MinimalError::Indefinite { iteration, mu });
@@ -801,7 +832,11 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
             sys.fill(lambda, mu);
             match newton_direction(&mut sys, &mut ldlt, &ga, &gv, defect)? {
                 Some(d) => break d,
-                None => mu *= 4.0,
+                None => {
+                    retried = true;
+                    // Faster while no step has told the scale of the damping needed.
+                    mu *= if run.history.is_empty() { 10.0 } else { 4.0 };
+                }
             }
         };
         let d = sys.extend(&delta);
@@ -810,7 +845,8 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
         };
         run.accept_with(next, Phase::Newton, Some(mu))?;
         mu = if t == 1.0 {
-            (mu * 0.1).max(CMC_MIN_DAMPING)
+            // A damping that had to be raised is about what the next step needs as well.
+            (mu * if retried { 0.25 } else { 0.1 }).max(CMC_MIN_DAMPING)
         } else {
             mu * 4.0
         };
@@ -844,8 +880,7 @@ fn cmc_line_search(
         // A failed restoration only shortens the step.
         if let Ok(z) = level.restore(y) {
             let degenerate =
-                !geometry::degenerate_faces(mesh, &z, run.settings.degenerate_tolerance)
-                    .is_empty();
+                !geometry::degenerate_faces(mesh, &z, run.settings.degenerate_tolerance).is_empty();
             if !degenerate {
                 let accept = if resolvable {
                     let merit = area_change(mesh, x, &z)
