@@ -120,6 +120,42 @@ fn the_bubble_problem_reports_volume_and_mean_curvature() {
 }
 
 #[test]
+fn the_bubble_problem_under_newton_reaches_the_same_surface_as_ncg() {
+    let dir = tempfile::tempdir().unwrap();
+    let bubble = examples().join("cmc-bubble.toml");
+    let mut reports = Vec::new();
+    for method in ["ncg", "newton"] {
+        let out = dir.path().join(method);
+        let run = solve(&bubble, &out, &["--method", method]);
+        assert_eq!(
+            run.status.code(),
+            Some(0),
+            "{method}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let r = report(&out);
+        assert_eq!(r["method"], method);
+        assert_eq!(r["converged"], true);
+        assert!((r["volume"].as_f64().unwrap() - 1.0).abs() <= 1e-12);
+        let history = r["history"].as_array().unwrap();
+        assert!(history.iter().all(|h| h["phase"] == method));
+        reports.push(r);
+    }
+    // The same critical surface (both to a ratio of 1e-8): equal areas and multipliers.
+    let (a0, a1) = (
+        reports[0]["area"].as_f64().unwrap(),
+        reports[1]["area"].as_f64().unwrap(),
+    );
+    assert!((a0 - a1).abs() < 1e-9 * a1, "areas {a0} vs {a1}");
+    let key = "lagrange_multiplier";
+    let (l0, l1) = (
+        reports[0][key].as_f64().unwrap(),
+        reports[1][key].as_f64().unwrap(),
+    );
+    assert!((l0 - l1).abs() < 1e-6 * l1, "λ {l0} vs {l1}");
+}
+
+#[test]
 fn bad_method_flags_are_errors() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("catenoid.toml");

@@ -7,8 +7,9 @@
 //! cylinder, `PLATEAU_BENCH_TAU` (comma-separated multiples of the initial area) the MCF time steps.
 //!
 //! With `PLATEAU_BENCH_CMC=1` it instead relaxes the unit cube (n × n squares per face) at volume 1
-//! with [`minimal::solve_cmc`] for n = 2, 4, 8, 16 to a ratio of 1e-8 and prints area, multiplier
-//! and time against the round sphere of volume 1.
+//! with [`minimal::solve_cmc`] (Newton on the Lagrangian; `PLATEAU_BENCH_CMC_METHOD=ncg` for the
+//! conjugate gradients, which stall from n = 16 on) for n = 2, 4, 8, 16, 32 to a ratio of 1e-8 and
+//! prints area, multiplier and time against the round sphere of volume 1.
 //!
 //! Run: `cargo bench -p plateau --bench methods`.
 
@@ -34,7 +35,12 @@ fn cmc_table() {
         "| n | vertices | stop | ratio | iterations | time (s) | area | area − sphere | λ | λ − 2/R | V − 1 |"
     );
     println!("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for n in [2, 4, 8, 16] {
+    let method = match std::env::var("PLATEAU_BENCH_CMC_METHOD").as_deref() {
+        Ok("ncg") => minimal::CmcMethod::Ncg,
+        _ => minimal::CmcMethod::Newton,
+    };
+    println!("method {method:?}\n");
+    for n in [2, 4, 8, 16, 32] {
         let c = shapes::cube(&shapes::Cube { n, size: 1.0 }).unwrap();
         let free = vec![Condition::Free; c.mesh.n_vertices()];
         let nv = c.mesh.n_vertices();
@@ -46,7 +52,7 @@ fn cmc_table() {
             ..Default::default()
         };
         let t = Instant::now();
-        let r = minimal::solve_cmc(&p, &settings).unwrap();
+        let r = minimal::solve_cmc_using(&p, &settings, method, |_| {}).unwrap();
         let secs = t.elapsed().as_secs_f64();
         println!(
             "| {n} | {nv} | {:?} | {:.1e} | {} | {secs:.3} | {:.6} | {:.2e} | {:.6} | {:.2e} | {:.1e} |",

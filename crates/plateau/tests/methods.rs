@@ -1,6 +1,6 @@
 //! The alternative minimisers (gradient descent, Polak–Ribière+ NCG, Dziuk's implicit mean
 //! curvature flow) against the Pinkall–Polthier + Newton solver, and constant mean curvature:
-//! area minimisation at prescribed volume (Polthier §3.3, eq. (3.3) and (3.5)).
+//! area minimisation at prescribed volume (Polthier §3.2, eq. (3.3) and (3.5)).
 
 use plateau::geometry::{self, DVec3, Positions};
 use plateau::linalg::Condition;

@@ -1,5 +1,6 @@
-//! Constant mean curvature: area minimisation under a volume constraint (Polthier §3.3, the
-//! volume gradient of eq. (3.5) beside the area gradient of eq. (3.3)).
+//! Constant mean curvature: area minimisation under a volume constraint (Polthier §3.2, the
+//! volume gradient of eq. (3.5) beside the area gradient of eq. (3.3), Definition 46's mean
+//! curvature vector $\vec H = \nabla\operatorname{area}$ of eq. (3.9)).
 //!
 //! The problem is $\min\operatorname{area}(x)$ subject to $\operatorname{vol}_c(x) = V_0$ and the
 //! boundary conditions of Definition 47, where
@@ -9,14 +10,37 @@
 //! c; for a surface with boundary it is the volume between the surface and the cone over its
 //! boundary from c.
 //!
-//! **Method.** Nonlinear conjugate gradients (Polak–Ribière+, as in [`super::descent`]) on the
-//! constraint manifold: the search direction is built from the projected Lagrangian gradient
-//! $r = P\nabla A - \lambda P\nabla V$, $\lambda = \langle P\nabla A, P\nabla V\rangle/|P\nabla V|^2$
-//! (P the admissible projection of Definition 47), which is tangent to the level set of the
-//! volume; every trial point is pulled back onto $\operatorname{vol}_c = V_0$ by Newton's method on
-//! $s \mapsto \operatorname{vol}_c(x + s\,P\nabla V(x))$ (the volume is a cubic polynomial in s),
-//! so each accepted iterate holds the volume to rounding. The convergence measure is the largest
-//! $|r_v|$ over vertices, relative to its initial value, as for the unconstrained solvers.
+//! **Convergence.** The measure is the largest $|r_v|$ over vertices of the projected Lagrangian
+//! gradient $r = P\nabla A - \lambda P\nabla V$,
+//! $\lambda = \langle P\nabla A, P\nabla V\rangle/|P\nabla V|^2$ (P the admissible projection of
+//! Definition 47), relative to its initial value, as for the unconstrained solvers. Both methods
+//! keep every accepted iterate on $\operatorname{vol}_c = V_0$ to rounding: a trial point y is
+//! pulled back by Newton's method on $s \mapsto \operatorname{vol}_c(y + s\,P\nabla V(y))$ (the
+//! volume is a cubic polynomial in s).
+//!
+//! **Newton's method** ([`CmcMethod::Newton`], the default) on the Lagrangian
+//! $A - \lambda(\operatorname{vol}_c - V_0)$: all admissible DOFs (three per free vertex), the
+//! exact area Hessian ([`area_hessian`](super::area_hessian)), the volume Hessian
+//! $\partial^2\operatorname{vol}_c/\partial x_k\partial x_{k+1} = -\tfrac16[x_{k+2} - c]_\times$
+//! per triangle (the derivative of eq. (3.5)), and λ the least-squares multiplier above. The
+//! bordered system is solved by one sparse $LDL^\top$ factorisation of
+//! $K = \nabla^2A - \lambda\nabla^2\operatorname{vol}_c + \mu(L + M/\ell^2)\otimes I_3$ and a
+//! Schur complement; its inertia tells whether K is positive definite on the tangent space of
+//! the level set, and μ grows until it is. The damping plays the part it has in
+//! [`newton`](super::newton): near the cube the Hessian is far from definite and the damped steps
+//! are Laplacian-smoothed descent steps; on the way to the sphere the vertices slide tangentially,
+//! a direction in which the area is nearly flat and which the conjugate gradients did not resolve
+//! (on the cube with n = 16 they stalled at a gradient ratio of 0.18); at the end μ shrinks to
+//! 1e-10 and the convergence is quadratic. The mass term $M/\ell^2$, $\ell^2 = A/4\pi$, is what
+//! keeps the translations of a closed surface — null vectors of both Hessians and of L — off a
+//! zero pivot. A backtracking line search on the Lagrangian with λ frozen (Armijo, after the
+//! volume restoration) globalises the steps. Measured on the unit cube at volume 1 to a ratio of
+//! 1e-10: n = 8, 16, 32 (386, 1538, 6146 vertices) take 12, 16–26 and 25 iterations, 0.05, 0.4–0.7
+//! and 3.5–5 s (2 cores).
+//!
+//! **Nonlinear conjugate gradients** ([`CmcMethod::Ncg`]): Polak–Ribière+, as in
+//! [`super::descent`], on the constraint manifold, the search direction built from r, which is
+//! tangent to the level set of the volume.
 //!
 //! **The multiplier is the mean curvature.** At a critical point $\nabla A = \lambda\nabla V$ at
 //! the free vertices (Lagrange). For a round sphere of radius R, $\delta A = (2/R)\,\delta V$, so
@@ -723,10 +747,10 @@ impl KktSystem {
         let diag = self.pattern.diagonal_slots();
         let col_ptr = self.matrix_pattern.col_ptr();
         let mut cursor: Vec<usize> = col_ptr[..col_ptr.len() - 1].to_vec();
-        for j in 0..p.ncols() {
+        for (j, &dj) in diag.iter().enumerate() {
             for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
                 let mut scalar = mu * self.stiffness[s];
-                if diag[j] as usize == s {
+                if dj as usize == s {
                     scalar += mu * sigma * self.mass[j];
                 }
                 let block = self.area_hessian[s] - lambda * self.volume_hessian[s]
@@ -897,4 +921,123 @@ fn cmc_line_search(
         t *= 0.5;
     }
     Ok(None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_util::{grid, torus, Rng};
+
+    /// $B^\top(\nabla A - \lambda\nabla\operatorname{vol}_c)$ at `x`.
+    fn restricted_lagrangian_gradient(
+        sys: &KktSystem,
+        mesh: &SurfaceMesh,
+        x: &Positions,
+        lambda: f64,
+        reference: DVec3,
+    ) -> Vec<f64> {
+        let ga = geometry::area_gradient(mesh, x);
+        let gv = geometry::volume_gradient(mesh, &shifted(x, reference));
+        let g: VertexData<DVec3> = ga
+            .as_slice()
+            .iter()
+            .zip(gv.as_slice())
+            .map(|(a, v)| *a - lambda * *v)
+            .collect();
+        sys.restrict(&g)
+    }
+
+    #[test]
+    fn the_newton_matrix_is_the_derivative_of_the_lagrangian_gradient() {
+        // K at μ = 0 against central differences of B^T ∇(A − λ vol_c) (eq. (3.3), (3.5)): a
+        // closed torus, and a lifted grid with fixed, sliding and planar vertices and a
+        // reference point off the origin (where vol_c depends on it).
+        let (tm, tp) = torus(8, 6, 0.1, 3);
+        let (gm, gp) = grid(5, 4, 0.15, 0.3, 7);
+        let grid_conditions: Vec<Condition> = gm
+            .vertices()
+            .map(|v| match v.idx() % 4 {
+                _ if gm.is_boundary_vertex(v) => Condition::Fixed(gp[v]),
+                1 => Condition::OnLine {
+                    point: gp[v],
+                    direction: DVec3::new(1.0, 2.0, -0.5),
+                },
+                2 => Condition::InPlane {
+                    point: gp[v],
+                    normal: DVec3::new(0.3, -1.0, 0.4),
+                },
+                _ => Condition::Free,
+            })
+            .collect();
+        let cases = [
+            (
+                &tm,
+                &tp,
+                vec![Condition::Free; tm.n_vertices()],
+                DVec3::ZERO,
+                1.7,
+            ),
+            (&gm, &gp, grid_conditions, DVec3::new(0.4, -0.2, 1.3), -2.3),
+        ];
+        for (mesh, pos, conditions, reference, lambda) in cases {
+            let mut sys = KktSystem::new(mesh, &conditions, pos, NewtonOrdering::Auto).unwrap();
+            sys.linearise(mesh, pos, reference).unwrap();
+            sys.fill(lambda, 0.0);
+            let n = sys.dofs();
+            let mut rng = Rng(11);
+            let z: Vec<f64> = (0..n).map(|_| rng.next_f64()).collect();
+            let mut kz = vec![0.0; n];
+            crate::linalg::sym_lower_mul_add_slice(sys.matrix(), &z, &mut kz, 1.0);
+            let h = 1e-6;
+            let d = sys.extend(&z);
+            let at = |t: f64| -> Positions {
+                pos.as_slice()
+                    .iter()
+                    .zip(d.as_slice())
+                    .map(|(p, d)| *p + t * *d)
+                    .collect()
+            };
+            let plus = restricted_lagrangian_gradient(&sys, mesh, &at(h), lambda, reference);
+            let minus = restricted_lagrangian_gradient(&sys, mesh, &at(-h), lambda, reference);
+            let scale = kz.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for i in 0..n {
+                let fd = (plus[i] - minus[i]) / (2.0 * h);
+                assert!(
+                    (fd - kz[i]).abs() < 1e-6 * scale,
+                    "DOF {i}: K z = {} vs difference quotient {fd}",
+                    kz[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_damping_is_the_laplacian_plus_a_mass_term_on_every_coordinate() {
+        // K(μ) − K(0) = μ (L + 4π M / A) ⊗ I₃ on a free surface: zero on translations only
+        // through the mass term, so a constant displacement gets μ·4π/A·m_v.
+        let (mesh, pos) = torus(6, 5, 0.1, 5);
+        let free = vec![Condition::Free; mesh.n_vertices()];
+        let mut sys = KktSystem::new(&mesh, &free, &pos, NewtonOrdering::Auto).unwrap();
+        sys.linearise(&mesh, &pos, DVec3::ZERO).unwrap();
+        let apply = |sys: &mut KktSystem, mu: f64, z: &[f64]| {
+            sys.fill(0.7, mu);
+            let mut out = vec![0.0; z.len()];
+            crate::linalg::sym_lower_mul_add_slice(sys.matrix(), z, &mut out, 1.0);
+            out
+        };
+        let t = DVec3::new(0.3, -1.2, 0.8);
+        let z = sys.restrict(&VertexData::filled(mesh.n_vertices(), t));
+        let (k0, k1) = (apply(&mut sys, 0.0, &z), apply(&mut sys, 2.0, &z));
+        let area = geometry::total_area(&mesh, &pos);
+        let mass = crate::fem::p1_mass_lumped(&mesh, &pos).unwrap();
+        for v in mesh.vertices() {
+            let expected = 2.0 * 4.0 * std::f64::consts::PI / area * mass[v] * t;
+            for a in 0..3 {
+                let i = 3 * v.idx() + a;
+                // Translations are null vectors of the area and volume Hessians of a closed surface.
+                assert!(k0[i].abs() < 1e-12, "{v}: {}", k0[i]);
+                assert!((k1[i] - expected[a]).abs() < 1e-12, "{v}");
+            }
+        }
+    }
 }
