@@ -104,15 +104,21 @@ fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
     let m = |k: usize, j: usize| {
         outer(e[j], e[k]) + outer(u[k], u[j]) - DMat3::from_diagonal(DVec3::splat(e[k].dot(e[j])))
     };
-    let mut h = [[DMat3::ZERO; 3]; 3];
-    for k in 0..3 {
-        let j = (k + 1) % 3;
-        h[k][k] = m(k, k) * (-0.5 / two_area);
-        h[k][j] = nx * -0.5 - m(k, j) * (0.5 / two_area);
-        // The Hessian is symmetric, and the transpose is exact: m(j, k) = m(k, j)ᵀ entry by
-        // entry, and s_jk [n]× = (s_kj [n]×)ᵀ.
-        h[j][k] = h[k][j].transpose();
-    }
+    let w = 0.5 / two_area;
+    let upper: [DMat3; 3] = std::array::from_fn(|k| nx * -0.5 - m(k, (k + 1) % 3) * w);
+    // The Hessian is symmetric, and the transpose is exact: m(j, k) = m(k, j)ᵀ entry by entry,
+    // and s_jk [n]× = (s_kj [n]×)ᵀ.
+    let h = std::array::from_fn(|k| {
+        std::array::from_fn(|j| {
+            if j == k {
+                m(k, k) * -w
+            } else if j == (k + 1) % 3 {
+                upper[k]
+            } else {
+                upper[j].transpose()
+            }
+        })
+    });
     Some(h)
 }
 
