@@ -93,7 +93,7 @@ fn the_bubble_problem_reports_volume_and_mean_curvature() {
         String::from_utf8_lossy(&run.stderr)
     );
     let r = report(&out);
-    assert_eq!(r["method"], "ncg");
+    assert_eq!(r["method"], "newton");
     assert_eq!(r["converged"], true);
     let (area, volume) = (r["area"].as_f64().unwrap(), r["volume"].as_f64().unwrap());
     assert!((volume - 1.0).abs() <= 1e-12, "volume {volume}");
