@@ -21,10 +21,12 @@
 //! the P area per unit cell is 48·area / a². The literature value for the smooth surface is
 //! ≈ 2.3451 for a cubic cell of edge 1.
 
+use std::ops::ControlFlow;
+
 use super::symmetry_lines::{conjugate_planarity, conjugate_vertex_positions, LineCheck};
 use super::{
-    conjugate_surface, solve_minimal, ConjugateSurface, MinimalError, MinimalProblem,
-    MinimalSettings, PinkallPolthier,
+    conjugate_surface, free_gradient_norm, solve_minimal_controlled, ConjugateSurface,
+    MinimalError, MinimalProblem, MinimalSettings, PinkallPolthier, StopReason,
 };
 use crate::geometry::symmetry::{
     extend_by_isometries, symmetry_orbit, EdgeChain, Extended, Isometry, Plane, SymmetryError,
@@ -111,8 +113,14 @@ pub struct SchwarzP {
     pub d_positions: Positions,
     /// Whether the D solve converged (area gradient ratio ≤ the tolerance).
     pub converged: bool,
-    /// Its final gradient ratio.
+    /// Its final gradient ratio (relative to the initial grid surface).
     pub gradient_ratio: f64,
+    /// Iterations of the D solve.
+    pub d_iterations: usize,
+    /// Side edges of the grid contracted by [`solve_d_quarter`].
+    pub contracted_side_edges: usize,
+    /// The four sides as edge chains of `d_mesh`.
+    pub side_chains: [EdgeChain; 4],
     /// Area of the D quarter.
     pub d_area: f64,
     /// The conjugate (Algorithm 61).
@@ -161,6 +169,22 @@ pub enum SchwarzError {
         /// Why the solver stopped.
         stop: String,
     },
+    /// A side edge that shrank to a point could not be contracted: its end points have a common
+    /// neighbour besides the apex of its triangle (the contraction would not be a surface), or
+    /// the side has no other edge left.
+    #[error(
+        "side edge {a}–{b} of the D quarter on the {n} × {n} grid cannot be contracted: {reason}"
+    )]
+    Contraction {
+        /// Grid size.
+        n: usize,
+        /// The edge's end points (vertex ids of the mesh being solved).
+        a: VertexId,
+        /// See `a`.
+        b: VertexId,
+        /// Why not.
+        reason: &'static str,
+    },
     /// The reflections did not produce the 48 copies of a unit cell.
     #[error("the mirror images inside the cell are {copies} copies, not 48")]
     Cell {
@@ -185,32 +209,288 @@ fn project(x: DVec3, planes: &[Plane]) -> DVec3 {
     }
 }
 
-/// Figure 3.2: solve the D quarter on an n × n grid, conjugate it and reflect the conjugate into
-/// the unit cell of the P surface. The D quarter is solved on its grid connectivity
-/// (`settings.delaunay_flips` is ignored).
+/// A side edge shorter than this fraction of the mean edge of its side has shrunk to a point
+/// and is contracted (see [`solve_d_quarter`]).
+pub const CONTRACTION_RATIO: f64 = 1e-3;
+
+/// The contraction threshold after a solve failed (Newton system indefinite, a triangle
+/// degenerate) while a side edge was shrinking.
+const FAILED_CONTRACTION_RATIO: f64 = 1e-2;
+
+/// The D quarter solved by [`solve_d_quarter`].
+#[derive(Clone, Debug)]
+pub struct SolvedQuarter {
+    /// The final connectivity: the grid with the contracted side edges removed.
+    pub mesh: SurfaceMesh,
+    /// The final positions.
+    pub positions: Positions,
+    /// The condition of every vertex of `mesh`.
+    pub conditions: Vec<Condition>,
+    /// The four sides as vertex chains of `mesh`, side k from corner k to corner k + 1.
+    pub sides: [EdgeChain; 4],
+    /// Whether the free area-gradient norm reached `tolerance` × that of the initial grid
+    /// surface.
+    pub converged: bool,
+    /// The final free area-gradient norm over that of the initial grid surface.
+    pub gradient_ratio: f64,
+    /// Why the last solve stopped.
+    pub stop: StopReason,
+    /// Iterations of all solves together.
+    pub iterations: usize,
+    /// Side edges contracted.
+    pub contracted: usize,
+}
+
+/// The shortest side edge relative to the mean edge of its side: (ratio, side, index of its
+/// first vertex in the side).
+fn shortest_side_edge(sides: &[Vec<VertexId>; 4], pos: &Positions) -> Option<(f64, usize, usize)> {
+    let mut best: Option<(f64, usize, usize)> = None;
+    for (k, side) in sides.iter().enumerate() {
+        let lengths: Vec<f64> = side
+            .windows(2)
+            .map(|w| (pos[w[1]] - pos[w[0]]).length())
+            .collect();
+        let mean = lengths.iter().sum::<f64>() / lengths.len() as f64;
+        for (i, l) in lengths.iter().enumerate() {
+            let r = l / mean;
+            if best.is_none_or(|b| r < b.0) {
+                best = Some((r, k, i));
+            }
+        }
+    }
+    best
+}
+
+/// Contracts side edge `i` of side `k` to a point: its boundary triangle is removed and its end
+/// points are merged (at a corner if one is fixed, else at the midpoint, which lies on the side's
+/// line); vertex ids above the removed one shift down by one.
+fn contract_side_edge(
+    n: usize,
+    problem: MinimalProblem,
+    sides: &mut [Vec<VertexId>; 4],
+    k: usize,
+    i: usize,
+) -> Result<MinimalProblem, SchwarzError> {
+    let mesh = &problem.mesh;
+    let (a, b) = (sides[k][i], sides[k][i + 1]);
+    let fixed = |v: VertexId| matches!(problem.conditions[v.idx()], Condition::Fixed(_));
+    let error = |reason| SchwarzError::Contraction { n, a, b, reason };
+    let (keep, gone) = match (fixed(a), fixed(b)) {
+        (true, true) => return Err(error("both end points are corners")),
+        (false, true) => (b, a),
+        _ => (a, b),
+    };
+    // The link condition: a and b share only the apex of their triangle.
+    let nb = mesh.vertex_neighbors(b);
+    if mesh
+        .vertex_neighbors(a)
+        .iter()
+        .filter(|v| nb.contains(v))
+        .count()
+        != 1
+    {
+        return Err(error(
+            "its end points have a common neighbour besides the apex",
+        ));
+    }
+    let mut positions = problem.initial.as_slice().to_vec();
+    if !fixed(keep) {
+        positions[keep.idx()] = 0.5 * (positions[a.idx()] + positions[b.idx()]);
+    }
+    let id = |v: VertexId| {
+        let v = if v == gone { keep } else { v };
+        if v.0 > gone.0 {
+            v.0 - 1
+        } else {
+            v.0
+        }
+    };
+    let triangles: Vec<[u32; 3]> = mesh
+        .triangles()
+        .iter()
+        .filter(|t| !(t.contains(&a) && t.contains(&b)))
+        .map(|t| t.map(id))
+        .collect();
+    positions.remove(gone.idx());
+    let mut conditions = problem.conditions;
+    conditions.remove(gone.idx());
+    sides[k].retain(|&v| v != gone);
+    for side in sides.iter_mut() {
+        for v in side.iter_mut() {
+            *v = VertexId(id(*v));
+        }
+    }
+    let mesh = SurfaceMesh::from_triangles(positions.len(), &triangles)
+        .map_err(|_| error("the contracted triangles are not a surface"))?;
+    Ok(MinimalProblem::new(
+        mesh,
+        positions.into_iter().collect(),
+        conditions,
+    )?)
+}
+
+/// Solves the D quarter of [`schwarz_d_quarter`] on its grid connectivity (no edge flips; the
+/// other fields of `settings` apply), contracting the side edges that shrink to a point.
+///
+/// **Why contract.** The side vertices slide on their lines (Definition 47), and on the grid
+/// connectivity the discrete area has, for n ≥ 10, no critical point with non-degenerate
+/// triangles: every minimising path (Pinkall–Polthier steps alone, Newton, with "/", "\\" or
+/// alternating diagonals) brings two neighbouring side vertices together, and the area keeps
+/// decreasing until the side edge between them has length 0 — a kink of the area (the boundary
+/// triangle's area is ½·base·height), where its free gradient stays at 5e-3 of the initial one
+/// (n = 10). Interior edge flips do not help: with them the side vertices bunch as well (three
+/// within 1e-3 at n = 10, smallest angle 8e-6). So the discrete minimum *is* the surface with
+/// that edge contracted. This function contracts it: when a side edge is shorter than
+/// [`CONTRACTION_RATIO`] × the mean edge of its side, the solve is interrupted, every such edge is
+/// contracted (its boundary triangle removed, its end points merged on the line), and the solve
+/// resumes from the current surface on the new connectivity. The result is a critical point of
+/// the area on that connectivity in the sense of Corollary 48, side vertices included, so the
+/// conjugate's sides are planar (Theorem 57.4); its smallest angle is about 20° (n = 10 … 24).
+///
+/// The tolerance is relative to the initial grid surface's free area-gradient norm throughout;
+/// `settings.max_iterations` bounds all solves together.
+///
+/// # Errors
+/// [`SchwarzError::Shape`] for n = 0; [`SchwarzError::Minimal`] if a solve fails otherwise than
+/// by a side edge shrinking to a point; [`SchwarzError::Contraction`] if such an edge cannot be
+/// contracted.
+pub fn solve_d_quarter(
+    n: usize,
+    settings: &MinimalSettings,
+) -> Result<SolvedQuarter, SchwarzError> {
+    let (mut problem, chains) = schwarz_d_quarter(n)?;
+    let mut sides = chains.map(|c| c.vertices);
+    let norm = |p: &MinimalProblem, x: &Positions| {
+        free_gradient_norm(&p.conditions, &geometry::area_gradient(&p.mesh, x))
+    };
+    let g0 = norm(&problem, &problem.initial);
+    let mut iterations = 0;
+    let mut contracted = 0;
+    loop {
+        let g = norm(&problem, &problem.initial);
+        let level = MinimalSettings {
+            delaunay_flips: false,
+            refinement_levels: 0,
+            tolerance: if g > 0.0 {
+                (settings.tolerance * g0 / g).min(1.0)
+            } else {
+                settings.tolerance
+            },
+            max_iterations: settings.max_iterations.saturating_sub(iterations),
+            ..settings.clone()
+        };
+        let mut last: Option<Positions> = None;
+        let mut done = 0;
+        let outcome = solve_minimal_controlled(&problem, &level, |_, _, x| {
+            done += 1;
+            let short =
+                shortest_side_edge(&sides, x).is_some_and(|(r, _, _)| r < CONTRACTION_RATIO);
+            last = Some(x.clone());
+            if short {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        });
+        iterations += done;
+        let (current, threshold) = match outcome {
+            Ok(r) => {
+                let short = shortest_side_edge(&sides, &r.positions)
+                    .is_some_and(|(q, _, _)| q < CONTRACTION_RATIO);
+                if r.converged || !short || iterations >= settings.max_iterations {
+                    let chains = side_chains(n, &r.mesh, sides)?;
+                    return Ok(SolvedQuarter {
+                        converged: r.converged,
+                        gradient_ratio: if g0 > 0.0 {
+                            r.final_gradient_norm / g0
+                        } else {
+                            0.0
+                        },
+                        stop: r.stop,
+                        iterations,
+                        contracted,
+                        mesh: r.mesh,
+                        positions: r.positions,
+                        conditions: r.conditions,
+                        sides: chains,
+                    });
+                }
+                (r.positions, CONTRACTION_RATIO)
+            }
+            // The solve may give up on the shrinking edge before the observer sees it short.
+            Err(e @ (MinimalError::Indefinite { .. } | MinimalError::Degenerate { .. })) => {
+                match last {
+                    Some(x)
+                        if shortest_side_edge(&sides, &x)
+                            .is_some_and(|(q, _, _)| q < FAILED_CONTRACTION_RATIO) =>
+                    {
+                        (x, FAILED_CONTRACTION_RATIO)
+                    }
+                    _ => return Err(e.into()),
+                }
+            }
+            Err(e) => return Err(e.into()),
+        };
+        problem = MinimalProblem::new(problem.mesh, current, problem.conditions)?;
+        while let Some((r, k, i)) = shortest_side_edge(&sides, &problem.initial) {
+            if r >= threshold {
+                break;
+            }
+            problem = contract_side_edge(n, problem, &mut sides, k, i)?;
+            contracted += 1;
+        }
+    }
+}
+
+/// The side vertex chains as edge chains of `mesh`.
+fn side_chains(
+    n: usize,
+    mesh: &SurfaceMesh,
+    sides: [Vec<VertexId>; 4],
+) -> Result<[EdgeChain; 4], SchwarzError> {
+    let chain = |side: Vec<VertexId>| -> Result<EdgeChain, SchwarzError> {
+        let edges = side
+            .windows(2)
+            .map(|w| {
+                mesh.find_edge(w[0], w[1]).ok_or(SchwarzError::Contraction {
+                    n,
+                    a: w[0],
+                    b: w[1],
+                    reason: "the side is no longer a chain of edges",
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(EdgeChain {
+            edges,
+            vertices: side,
+            closed: false,
+        })
+    };
+    let [s0, s1, s2, s3] = sides;
+    Ok([chain(s0)?, chain(s1)?, chain(s2)?, chain(s3)?])
+}
+
+/// Figure 3.2: solve the D quarter on an n × n grid ([`solve_d_quarter`]: grid connectivity,
+/// side edges that shrink to a point contracted; `settings.delaunay_flips` is ignored),
+/// conjugate it and reflect the conjugate into the unit cell of the P surface.
 ///
 /// # Errors
 /// [`SchwarzError`] if a step fails (see its variants).
 pub fn schwarz_p_from_d(n: usize, settings: &MinimalSettings) -> Result<SchwarzP, SchwarzError> {
-    let (problem, chains) = schwarz_d_quarter(n)?;
-    let mesh = &problem.mesh;
-    // The construction relies on the grid's connectivity (the side chains, the mirror-symmetric
-    // triangulation the reflections weld), so edge flips are off whatever `settings` says.
-    let settings = MinimalSettings {
-        delaunay_flips: false,
-        ..settings.clone()
-    };
-    let r = solve_minimal(&problem, &settings)?;
-    if !r.converged {
+    let q = solve_d_quarter(n, settings)?;
+    if !q.converged {
         return Err(SchwarzError::NotConverged {
             n,
-            gradient_ratio: r.gradient_ratio,
-            stop: format!("{:?}", r.stop),
+            gradient_ratio: q.gradient_ratio,
+            stop: format!("{:?}", q.stop),
         });
     }
+    // Everything below lives on the solved connectivity `q.mesh`.
+    let mesh = &q.mesh;
+    let chains = q.sides.clone();
     // Algorithm 61 conjugates the harmonic map of one more step from the converged surface.
-    let mut pp = PinkallPolthier::new(mesh, &problem.conditions)?;
-    let step = pp.step(mesh, &r.positions)?;
+    let mut pp = PinkallPolthier::new(mesh, &q.conditions)?;
+    let step = pp.step(mesh, &q.positions)?;
     let conj = conjugate_surface(mesh, &step)?;
     let d_area = geometry::total_area(mesh, &step.image);
     let conjugate_area: f64 = conj
@@ -272,8 +552,11 @@ pub fn schwarz_p_from_d(n: usize, settings: &MinimalSettings) -> Result<SchwarzP
     Ok(SchwarzP {
         d_mesh: mesh.clone(),
         d_positions: step.image.clone(),
-        converged: r.converged,
-        gradient_ratio: r.gradient_ratio,
+        converged: q.converged,
+        gradient_ratio: q.gradient_ratio,
+        d_iterations: q.iterations,
+        contracted_side_edges: q.contracted,
+        side_chains: chains,
         d_area,
         conjugate: conj,
         conjugate_area,
@@ -292,77 +575,84 @@ mod tests {
     use super::*;
     use crate::geometry::symmetry::mean_edge_length;
 
+    /// Solves, conjugates and reflects at grid size n, and checks Theorems 60.4 and 57.4 and the
+    /// cell's topology and periodicity; returns the construction.
+    fn checked_cell(n: usize) -> SchwarzP {
+        let p = schwarz_p_from_d(n, &MinimalSettings::default()).unwrap();
+        assert!(p.converged, "n = {n}: ratio {}", p.gradient_ratio);
+        // Theorem 60.4: the conjugate is isometric, face by face.
+        assert!(
+            (p.conjugate_area - p.d_area).abs() < 1e-13 * p.d_area,
+            "{} vs {}",
+            p.conjugate_area,
+            p.d_area
+        );
+        // Theorem 57.4: every straight side becomes planar, normal to the side.
+        for (k, side) in p.sides.iter().enumerate() {
+            assert!(
+                side.relative_deviation < 1e-10,
+                "side {k}: {}",
+                side.relative_deviation
+            );
+            let d = D_QUARTER_CORNERS[(k + 1) % 4] - D_QUARTER_CORNERS[k];
+            assert!(
+                side.fit.plane_normal.dot(d.normalize()).abs() > 1.0 - 1e-9,
+                "side {k}: normal {}",
+                side.fit.plane_normal
+            );
+        }
+        // The cell: 48 copies, a sphere with six holes (χ = −4; genus 3 once opposite faces
+        // are identified), its boundary on the six faces and periodic across them.
+        let cell = &p.cell;
+        assert_eq!(cell.copies, 48);
+        assert_eq!(cell.mesh.euler_characteristic(), -4);
+        let loops = cell.mesh.boundary_loops();
+        assert_eq!(loops.len(), 6);
+        let s = 0.5 * p.cell_edge;
+        let tol = 1e-9 * mean_edge_length(&cell.mesh, &cell.positions);
+        let o = p.cell_centre;
+        let mut on_face = [[0usize; 2]; 3];
+        let boundary: Vec<DVec3> = cell
+            .mesh
+            .vertices()
+            .filter(|&v| cell.mesh.is_boundary_vertex(v))
+            .map(|v| cell.positions[v])
+            .collect();
+        for &x in &boundary {
+            let r = x - o;
+            let faces: Vec<(usize, usize)> = (0..3)
+                .flat_map(|i| [(i, 0, -s), (i, 1, s)])
+                .filter(|&(i, _, f)| (r[i] - f).abs() < tol)
+                .map(|(i, side, _)| (i, side))
+                .collect();
+            assert!(
+                !faces.is_empty(),
+                "boundary vertex {x} off the cell's faces"
+            );
+            for (i, side) in faces {
+                on_face[i][side] += 1;
+                // Its translate by the period lies on the cell's boundary too.
+                let mut t = x;
+                t[i] += if side == 0 { p.cell_edge } else { -p.cell_edge };
+                assert!(
+                    boundary.iter().any(|&y| (y - t).length() < tol),
+                    "no periodic partner for {x}"
+                );
+            }
+        }
+        for (i, f) in on_face.iter().enumerate() {
+            assert!(f[0] > 0 && f[0] == f[1], "axis {i}: {f:?}");
+        }
+        let welded = 48 * p.d_mesh.n_vertices() - cell.mesh.n_vertices();
+        assert_eq!(welded, cell.welded);
+        p
+    }
+
     #[test]
     fn schwarz_p_unit_cell_from_the_d_quarter() {
         let mut errors = Vec::new();
         for n in [6, 8] {
-            let p = schwarz_p_from_d(n, &MinimalSettings::default()).unwrap();
-            assert!(p.converged, "n = {n}: ratio {}", p.gradient_ratio);
-            // Theorem 60.4: the conjugate is isometric, face by face.
-            assert!(
-                (p.conjugate_area - p.d_area).abs() < 1e-13 * p.d_area,
-                "{} vs {}",
-                p.conjugate_area,
-                p.d_area
-            );
-            // Theorem 57.4: every straight side becomes planar, normal to the side.
-            for (k, side) in p.sides.iter().enumerate() {
-                assert!(
-                    side.relative_deviation < 1e-10,
-                    "side {k}: {}",
-                    side.relative_deviation
-                );
-                let d = D_QUARTER_CORNERS[(k + 1) % 4] - D_QUARTER_CORNERS[k];
-                assert!(
-                    side.fit.plane_normal.dot(d.normalize()).abs() > 1.0 - 1e-9,
-                    "side {k}: normal {}",
-                    side.fit.plane_normal
-                );
-            }
-            // The cell: 48 copies, a sphere with six holes (χ = −4; genus 3 once opposite faces
-            // are identified), its boundary on the six faces and periodic across them.
-            let cell = &p.cell;
-            assert_eq!(cell.copies, 48);
-            assert_eq!(cell.mesh.euler_characteristic(), -4);
-            let loops = cell.mesh.boundary_loops();
-            assert_eq!(loops.len(), 6);
-            let s = 0.5 * p.cell_edge;
-            let tol = 1e-9 * mean_edge_length(&cell.mesh, &cell.positions);
-            let o = p.cell_centre;
-            let mut on_face = [[0usize; 2]; 3];
-            let boundary: Vec<DVec3> = cell
-                .mesh
-                .vertices()
-                .filter(|&v| cell.mesh.is_boundary_vertex(v))
-                .map(|v| cell.positions[v])
-                .collect();
-            for &x in &boundary {
-                let r = x - o;
-                let faces: Vec<(usize, usize)> = (0..3)
-                    .flat_map(|i| [(i, 0, -s), (i, 1, s)])
-                    .filter(|&(i, _, f)| (r[i] - f).abs() < tol)
-                    .map(|(i, side, _)| (i, side))
-                    .collect();
-                assert!(
-                    !faces.is_empty(),
-                    "boundary vertex {x} off the cell's faces"
-                );
-                for (i, side) in faces {
-                    on_face[i][side] += 1;
-                    // Its translate by the period lies on the cell's boundary too.
-                    let mut t = x;
-                    t[i] += if side == 0 { p.cell_edge } else { -p.cell_edge };
-                    assert!(
-                        boundary.iter().any(|&y| (y - t).length() < tol),
-                        "no periodic partner for {x}"
-                    );
-                }
-            }
-            for (i, f) in on_face.iter().enumerate() {
-                assert!(f[0] > 0 && f[0] == f[1], "axis {i}: {f:?}");
-            }
-            let welded = 48 * p.d_mesh.n_vertices() - cell.mesh.n_vertices();
-            assert_eq!(welded, cell.welded);
+            let p = checked_cell(n);
             errors.push((p.area_per_unit_cell - SCHWARZ_P_AREA_PER_UNIT_CELL).abs());
             eprintln!(
                 "n = {n}: D quarter area {:.8}, cell edge {:.8} (subcube {:?}), P area per cell {:.6}",
@@ -373,5 +663,51 @@ mod tests {
         // Second order: (6/8)² = 0.5625.
         assert!(errors[1] < 0.65 * errors[0], "{errors:?}");
         assert!(errors[1] < 2e-2, "{errors:?}");
+    }
+
+    /// Fine grids (n ≥ 10), where side edges shrink to a point and are contracted: the solve
+    /// converges to a critical point with non-degenerate triangles, every check of
+    /// [`checked_cell`] holds on the contracted connectivity, and the area per cell continues
+    /// the second-order sequence to Schwarz's value.
+    #[test]
+    fn fine_grids_converge_after_contracting_side_edges() {
+        let ns = [12, 16];
+        let mut areas = Vec::new();
+        for n in ns {
+            let p = checked_cell(n);
+            assert!(p.contracted_side_edges > 0, "n = {n}: nothing contracted");
+            // A disk still, with four sides of n edges less the contracted ones.
+            assert_eq!(p.d_mesh.euler_characteristic(), 1);
+            let side_edges: usize = p.side_chains.iter().map(|c| c.edges.len()).sum();
+            assert_eq!(side_edges + p.contracted_side_edges, 4 * n);
+            assert_eq!(p.d_mesh.n_boundary_edges(), side_edges);
+            let min_angle = geometry::min_angle(&p.d_mesh, &p.d_positions).unwrap();
+            assert!(min_angle > 0.1, "n = {n}: smallest angle {min_angle}");
+            let error = p.area_per_unit_cell - SCHWARZ_P_AREA_PER_UNIT_CELL;
+            assert!(
+                error.abs() < 2e-3,
+                "n = {n}: area per cell {}",
+                p.area_per_unit_cell
+            );
+            areas.push(p.area_per_unit_cell);
+        }
+        // Second order in h ~ 1/n: the errors scale like (12/16)², and Richardson's
+        // extrapolation A∞ ≈ (n₂²A₂ − n₁²A₁)/(n₂² − n₁²) recovers the smooth value 2.3451.
+        let e: Vec<f64> = areas
+            .iter()
+            .map(|a| (a - SCHWARZ_P_AREA_PER_UNIT_CELL).abs())
+            .collect();
+        let q = e[1] / e[0];
+        let expected = (12.0f64 / 16.0).powi(2);
+        assert!(
+            (q / expected - 1.0).abs() < 0.15,
+            "error ratio {q} vs {expected}"
+        );
+        let (w1, w2) = (144.0, 256.0);
+        let extrapolated = (w2 * areas[1] - w1 * areas[0]) / (w2 - w1);
+        assert!(
+            (extrapolated - SCHWARZ_P_AREA_PER_UNIT_CELL).abs() < 1e-4,
+            "extrapolated {extrapolated}"
+        );
     }
 }
