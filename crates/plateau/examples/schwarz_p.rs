@@ -6,10 +6,11 @@
 //! surface. Prints, per grid size n, the D quarter's area, the conjugate's area (equal: Theorem
 //! 60.4), the planarity of the images of the straight sides (Theorem 57.4), the cell edge, and the
 //! P area per unit cell against the literature's 2.3451; the D area per unit cube (6 quarters)
-//! is printed beside the literature's 1.9193.
+//! is printed beside the literature's 1.9193, and the side edges contracted for n ≥ 10 (see
+//! `plateau::minimal::schwarz::solve_d_quarter`) with the smallest angle of the D quarter.
 //!
 //! ```sh
-//! cargo run --release -p plateau --example schwarz_p -- out 6 8
+//! cargo run --release -p plateau --example schwarz_p -- out 6 8 12 16
 //! plateau render out/schwarz-p-cell.obj -o docs/images/schwarz-p-cell.png --view -60,25
 //! ```
 //!
@@ -33,7 +34,7 @@ fn main() -> ExitCode {
         eprintln!("cannot create {}: {e}", dir.display());
         return ExitCode::from(2);
     }
-    println!("n,vertices,d_quarter_area,conjugate_area,max_side_planarity,cell_edge,p_area_per_cell,p_error,d_area_per_unit_cube");
+    println!("n,vertices,d_quarter_area,conjugate_area,max_side_planarity,cell_edge,p_area_per_cell,p_error,d_area_per_unit_cube,contracted,iterations,min_angle");
     let mut last = None;
     for &n in &sizes {
         let p = match schwarz_p_from_d(n, &MinimalSettings::default()) {
@@ -49,7 +50,7 @@ fn main() -> ExitCode {
             .map(|s| s.relative_deviation)
             .fold(0.0, f64::max);
         println!(
-            "{n},{},{:.12},{:.12},{:.2e},{:.10},{:.8},{:.2e},{:.8}",
+            "{n},{},{:.12},{:.12},{:.2e},{:.10},{:.8},{:.2e},{:.8},{},{},{:.4}",
             p.d_mesh.n_vertices(),
             p.d_area,
             p.conjugate_area,
@@ -58,6 +59,9 @@ fn main() -> ExitCode {
             p.area_per_unit_cell,
             p.area_per_unit_cell - SCHWARZ_P_AREA_PER_UNIT_CELL,
             6.0 * p.d_area,
+            p.contracted_side_edges,
+            p.d_iterations,
+            geometry::min_angle(&p.d_mesh, &p.d_positions).unwrap_or(0.0),
         );
         last = Some(p);
     }

@@ -20,6 +20,26 @@
 //! (Theorem 60.4: −dF∘J), so the conjugate quarter has the area of the D quarter to round-off;
 //! the P area per unit cell is 48·area / a². The literature value for the smooth surface is
 //! ≈ 2.3451 for a cubic cell of edge 1.
+//!
+//! **Fine grids.** For n ≥ 10 the discrete area on the grid connectivity has no critical point
+//! with non-degenerate triangles: two neighbouring side vertices slide together and the side
+//! edge between them shrinks to a point. [`solve_d_quarter`] contracts such edges and solves on
+//! the contracted connectivity (its docs give the evidence). Measured with the default settings
+//! (`cargo run --release -p plateau --example schwarz_p`), the error of the area per cell times
+//! n² stays at 0.11–0.12, second order in h:
+//!
+//! | n | side edges contracted | iterations | smallest angle | P area per cell |
+//! |---:|---:|---:|---:|---:|
+//! | 6 | 0 | 17 | 0.52 | 2.341806 |
+//! | 8 | 0 | 21 | 0.34 | 2.343281 |
+//! | 10 | 2 | 28 | 0.37 | 2.343958 |
+//! | 12 | 4 | 40 | 0.38 | 2.344317 |
+//! | 16 | 4 | 48 | 0.35 | 2.344667 |
+//! | 24 | 8 | 99 | 0.17 | 2.344912 |
+//! | 32 | 13 | 115 | 0.02 | 2.344996 |
+//!
+//! (smallest triangle angle of the solved D quarter in radians). Richardson's extrapolation from
+//! n = 16 and 32 gives 2.34511.
 
 use std::ops::ControlFlow;
 
@@ -345,7 +365,8 @@ fn contract_side_edge(
 /// contracted (its boundary triangle removed, its end points merged on the line), and the solve
 /// resumes from the current surface on the new connectivity. The result is a critical point of
 /// the area on that connectivity in the sense of Corollary 48, side vertices included, so the
-/// conjugate's sides are planar (Theorem 57.4); its smallest angle is about 20° (n = 10 … 24).
+/// conjugate's sides are planar (Theorem 57.4); its smallest angle is about 20° for n = 10 … 20
+/// (10° at n = 24, 1.3° at n = 32).
 ///
 /// The tolerance is relative to the initial grid surface's free area-gradient norm throughout;
 /// `settings.max_iterations` bounds all solves together.
