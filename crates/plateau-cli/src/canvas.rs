@@ -110,7 +110,7 @@ impl Image {
             let mut enc = png::Encoder::new(&mut out, self.width, self.height);
             enc.set_color(png::ColorType::Rgba);
             enc.set_depth(png::BitDepth::Eight);
-            enc.set_compression(png::Compression::Best);
+            enc.set_compression(png::Compression::Default);
             let mut w = enc.write_header()?;
             w.write_image_data(&self.pixels)?;
         }
