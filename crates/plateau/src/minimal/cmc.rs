@@ -56,6 +56,7 @@
 use super::descent::{
     area_change, descend, dot, project_admissible, Conditions, Descent, Manifold, Sink,
 };
+use super::newton::skew;
 use super::pinkall_polthier::{
     area_increase, check_degenerate, max_displacement, project, AreaIncrease, LevelRecord, Phase,
 };
@@ -551,15 +552,6 @@ pub enum CmcMethod {
     Newton,
     /// Polak–Ribière+ nonlinear conjugate gradients on the volume level set.
     Ncg,
-}
-
-/// The cross-product matrix $[v]_\times$, $[v]_\times w = v \times w$.
-fn skew(v: DVec3) -> DMat3 {
-    DMat3::from_cols(
-        DVec3::new(0.0, v.z, -v.y),
-        DVec3::new(-v.z, 0.0, v.x),
-        DVec3::new(v.y, -v.x, 0.0),
-    )
 }
 
 /// Smallest damping μ of the Newton system. It also keeps the translations, null modes of the

@@ -68,7 +68,7 @@ use crate::linalg::{
 use crate::mesh::{subdivide, SurfaceMesh, VertexData, VertexId};
 
 /// The cross-product matrix $[v]_\times$, $[v]_\times w = v \times w$.
-fn skew(v: DVec3) -> DMat3 {
+pub(crate) fn skew(v: DVec3) -> DMat3 {
     DMat3::from_cols(
         DVec3::new(0.0, v.z, -v.y),
         DVec3::new(-v.z, 0.0, v.x),
