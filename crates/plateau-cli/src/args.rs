@@ -40,7 +40,8 @@ pub enum Command {
     )]
     Associate(AssociateArgs),
     /// Extend a surface by symmetry (Schwarz reflection): mirror it in a plane or turn it by 180°
-    /// about a straight boundary line, welding the coincident boundary vertices.
+    /// about a straight boundary line, welding the coincident boundary vertices (a triangle soup,
+    /// such as `plateau conjugate`'s output, continues across its edge midpoints, unwelded).
     #[command(
         after_help = "PLANE is NX,NY,NZ,D for the plane NX·x + NY·y + NZ·z = D; LINE is X0,Y0,Z0,X1,Y1,Z1 (two points);\n\
         ARC is FROM,TO: two boundary vertex ids (0-based, file order) bounding a straight boundary arc.\n\

@@ -1,6 +1,7 @@
 //! `plateau extend`: the Schwarz reflection principle (Polthier §3.6) — a surface and its mirror
 //! image in a plane, or its image under the half-turn about a straight boundary line, welded along
-//! the shared boundary into one oriented surface.
+//! the shared boundary into one oriented surface. A triangle soup (a conjugate surface of S*_h)
+//! continues across its edge midpoints, unwelded.
 
 use std::process::ExitCode;
 
@@ -65,10 +66,14 @@ pub fn run(a: &ExtendArgs) -> anyhow::Result<ExitCode> {
         WriteOptions::default(),
     )
     .context("cannot write the extended surface")?;
+    let joined = if extended.soup {
+        "a triangle soup, continued across its edge midpoints (not welded)".to_string()
+    } else {
+        format!("{} vertices welded", extended.welded)
+    };
     eprintln!(
-        "extended: {} copies, {} vertices welded; {} vertices, {} faces, χ = {}, {} boundary loops -> {}",
+        "extended: {} copies, {joined}; {} vertices, {} faces, χ = {}, {} boundary loops -> {}",
         extended.copies,
-        extended.welded,
         extended.mesh.n_vertices(),
         extended.mesh.n_faces(),
         extended.mesh.euler_characteristic(),
