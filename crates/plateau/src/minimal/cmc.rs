@@ -442,7 +442,7 @@ pub fn solve_cmc_using<'a>(
         .collect();
     check_degenerate(mesh, &start, settings.degenerate_tolerance, 0)?;
     let initial_volume = cone_volume_about(mesh, &start, problem.reference).0;
-    let level = VolumeLevel {
+    let level_at = |iteration| VolumeLevel {
         base: Conditions {
             mesh,
             conditions: &mp.conditions,
@@ -450,8 +450,9 @@ pub fn solve_cmc_using<'a>(
         target: problem.volume,
         reference: problem.reference,
         lambda: 0.0,
-        iteration: 0,
+        iteration,
     };
+    let level = level_at(0);
     let m = level.restore(start)?;
     check_degenerate(mesh, &m, settings.degenerate_tolerance, 0)?;
     let g0 = max_norm(&lagrangian_gradient(&level, &m).0);
@@ -473,16 +474,7 @@ pub fn solve_cmc_using<'a>(
     let stop = match method {
         CmcMethod::Newton => newton_iterations(&mut run)?,
         CmcMethod::Ncg => {
-            let mut level = VolumeLevel {
-                base: Conditions {
-                    mesh,
-                    conditions: &mp.conditions,
-                },
-                target: problem.volume,
-                reference: problem.reference,
-                lambda: 0.0,
-                iteration: 1,
-            };
+            let mut level = level_at(1);
             descend(
                 mesh,
                 &mut level,
