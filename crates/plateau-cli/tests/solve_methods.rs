@@ -44,6 +44,21 @@ fn solve(problem: &Path, out: &Path, extra: &[&str]) -> Output {
     plateau(&args)
 }
 
+/// `solve` with `--method method`, which must succeed and converge; its report.
+fn converged_with(problem: &Path, out: &Path, method: &str) -> serde_json::Value {
+    let run = solve(problem, out, &["--method", method]);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{method}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r = report(out);
+    assert_eq!(r["method"], method);
+    assert_eq!(r["converged"], true);
+    r
+}
+
 #[test]
 fn every_method_solves_the_coarse_catenoid_to_the_same_area() {
     let dir = tempfile::tempdir().unwrap();
@@ -58,17 +73,7 @@ fn every_method_solves_the_coarse_catenoid_to_the_same_area() {
         ("ncg", "ncg"),
         ("mcf", "mcf"),
     ] {
-        let out = dir.path().join(method);
-        let run = solve(&file, &out, &["--method", method]);
-        assert_eq!(
-            run.status.code(),
-            Some(0),
-            "{method}: {}",
-            String::from_utf8_lossy(&run.stderr)
-        );
-        let r = report(&out);
-        assert_eq!(r["method"], method);
-        assert_eq!(r["converged"], true);
+        let r = converged_with(&file, &dir.path().join(method), method);
         assert!(r["gradient_ratio"].as_f64().unwrap() <= 1e-6);
         let area = r["area"].as_f64().unwrap();
         assert!(
@@ -125,17 +130,7 @@ fn the_bubble_problem_under_newton_reaches_the_same_surface_as_ncg() {
     let bubble = examples().join("cmc-bubble.toml");
     let mut reports = Vec::new();
     for method in ["ncg", "newton"] {
-        let out = dir.path().join(method);
-        let run = solve(&bubble, &out, &["--method", method]);
-        assert_eq!(
-            run.status.code(),
-            Some(0),
-            "{method}: {}",
-            String::from_utf8_lossy(&run.stderr)
-        );
-        let r = report(&out);
-        assert_eq!(r["method"], method);
-        assert_eq!(r["converged"], true);
+        let r = converged_with(&bubble, &dir.path().join(method), method);
         assert!((r["volume"].as_f64().unwrap() - 1.0).abs() <= 1e-12);
         let history = r["history"].as_array().unwrap();
         assert!(history.iter().all(|h| h["phase"] == method));
