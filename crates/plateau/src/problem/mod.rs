@@ -628,4 +628,21 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn a_volume_problem_defaults_to_newton_unless_the_file_names_a_method() {
+        let base = "[surface]\nmesh = \"cube.obj\"\n[constraint]\nvolume = 1.0\n";
+        let p = Problem::from_toml_str(base).unwrap();
+        assert_eq!(p.solver.method, Method::Newton);
+        let ncg = format!("{base}[solver]\nmethod = \"ncg\"\n");
+        assert_eq!(
+            Problem::from_toml_str(&ncg).unwrap().solver.method,
+            Method::Ncg
+        );
+        let plain = "[surface]\nmesh = \"cube.obj\"\n";
+        assert_eq!(
+            Problem::from_toml_str(plain).unwrap().solver.method,
+            Method::PinkallPolthier
+        );
+    }
 }

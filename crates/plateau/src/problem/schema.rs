@@ -203,9 +203,11 @@ pub(super) fn parse(src: &str) -> Result<Problem, ProblemError> {
     }
 
     let mut solver = SolverSettings::default();
+    let mut method_given = false;
     if let Some(s) = raw.solver {
         let s = s.into_inner();
         if let Some(m) = s.method {
+            method_given = true;
             solver.method = Method::from_name(m.get_ref()).ok_or_else(|| {
                 cx.err(
                     "solver.method",
@@ -274,6 +276,11 @@ pub(super) fn parse(src: &str) -> Result<Problem, ProblemError> {
             }
             constraint.volume = Some(x);
         }
+    }
+    // A volume problem is solved by Newton's method on the Lagrangian unless the file says
+    // otherwise (Pinkall–Polthier has no volume constraint).
+    if constraint.volume.is_some() && !method_given {
+        solver.method = Method::Newton;
     }
 
     let mut output = OutputSettings::default();
