@@ -20,7 +20,11 @@
 //! while the gradient is mostly normal, then *full steps*: conjugate gradients on the whole
 //! system preconditioned by the two blocks' factorisations, each followed by chord corrections
 //! with the same factors (one block-Jacobi step, then normal steps). The tangential factor is kept from step to step while it
-//! preconditions well. Each block's sparsity pattern is fixed between connectivity changes, so
+//! preconditions well. When it does not — far from the minimum, where the tangential drift
+//! couples the blocks strongly and conjugate gradients need more than
+//! `COUPLED_CG_ITERATIONS` iterations — the rest of the level's full steps factor the whole
+//! system in the same frames instead (one direct solve; the chord corrections' block step becomes
+//! a chord step with that factor). Each block's sparsity pattern is fixed between connectivity changes, so
 //! its symbolic factorisation (AMD, or nested dissection of the vertex graph on large blocks) is
 //! computed once per connectivity. The measurements behind the split are in the docs of the
 //! (private) `NewtonSystem`.
@@ -478,6 +482,16 @@ struct NewtonSystem {
     normal_current: bool,
     /// $N_i^\top H_{ij} N_j$ per pattern slot, for normal steps.
     normal_hessian: Vec<f64>,
+    /// The whole system in one block (every free DOF), built on first use: far from the minimum,
+    /// where normal and tangential motion are strongly coupled, it replaces the conjugate
+    /// gradients of the full steps (see [`COUPLED_CG_ITERATIONS`]).
+    coupled: Option<Block<f64>>,
+    /// Whether `coupled` holds the factorisation of the current full step.
+    coupled_current: bool,
+    /// The vertex ordering of the blocks (`None`: AMD), kept for `coupled`.
+    order: Option<Vec<usize>>,
+    /// Per vertex: its number of free DOFs.
+    dofs: Vec<usize>,
 }
 
 impl NewtonSystem {
@@ -504,6 +518,12 @@ impl NewtonSystem {
             }
             _ => None,
         };
+        let dofs = conditions
+            .iter()
+            .zip(&free)
+            .map(|(c, &f)| if f { 3 } else { tangent_basis(c).0 })
+            .collect();
+        let order_kept = order.clone();
         let order = order.as_deref();
         let rest_k = conditions
             .iter()
@@ -540,6 +560,10 @@ impl NewtonSystem {
             rest_current: false,
             normal_current: false,
             normal_hessian: vec![0.0; nnz],
+            coupled: None,
+            coupled_current: false,
+            order: order_kept,
+            dofs,
         })
     }
 
@@ -650,6 +674,43 @@ impl NewtonSystem {
             self.rest_current = r;
         }
         Ok(n && r)
+    }
+
+    /// Factors the whole system at damping `mu` (building its pattern and symbolic
+    /// factorisation on first use); `Ok(false)` if it is not positive definite.
+    fn factor_coupled(&mut self, mu: f64) -> Result<bool, MinimalError> {
+        let vertices = self.hessian.pattern.symbolic();
+        if self.coupled.is_none() {
+            self.coupled = Some(Block::new(
+                vertices,
+                vec![0; self.dofs.len()],
+                self.dofs.clone(),
+                self.order.as_deref(),
+            )?);
+        }
+        let op = Operator {
+            hessian: &self.hessian.blocks,
+            stiffness: &self.stiffness,
+            mu,
+        };
+        let coupled = self.coupled.as_mut().expect("built above");
+        let ok = coupled.factor(vertices, op, &self.basis)?;
+        self.coupled_current = ok;
+        Ok(ok)
+    }
+
+    /// The Newton step δ = −B K⁻¹ Bᵀ g with the whole system's factorisation (Newton's step if
+    /// it is current, a chord step with the same matrix after it).
+    fn coupled_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
+        let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
+        if let Some(c) = &self.coupled {
+            let mut x = vec![0.0; c.n_dofs];
+            c.gather(&self.basis, g.as_slice(), &mut x);
+            x.iter_mut().for_each(|a| *a = -*a);
+            c.solve_in_place(&mut x)?;
+            c.scatter_add(&self.basis, &x, delta.as_mut_slice());
+        }
+        Ok(delta)
     }
 
     /// The 2-norms of the normal and the rest components of a gradient.
@@ -788,6 +849,12 @@ const NORMAL_STAGE_RATIO: f64 = 10.0;
 /// Conjugate-gradient iterations per full step above which both blocks are refactored at the
 /// next full step (their factors are otherwise kept from step to step as preconditioners).
 const REFACTOR_ITERATIONS: usize = 12;
+/// Conjugate-gradient iterations of a full step above which the following full steps of the
+/// level factor the whole system instead (one factorisation of the 3|V|-DOF system costs about
+/// as much as 10–15 conjugate-gradient iterations). On the converged-level catenoid the split
+/// needs ≤ 12; after refinement on the Enneper problem, where the tangential drift couples
+/// normal and tangential motion strongly, it needed 20–58 (mean 34 at level 3).
+const COUPLED_CG_ITERATIONS: usize = 24;
 /// Conjugate-gradient iteration cap per full step.
 const MAX_CG_ITERATIONS: usize = 200;
 
@@ -817,7 +884,7 @@ enum Stage {
 /// preconditioned with the normal and the tangential block (see [`NewtonSystem`]), the frames and
 /// the tangential factor kept while they keep the iteration count low. The conjugate-gradient
 /// tolerance is [`cg_tolerance`].
-fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
+fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, MinimalError> {
     if !run.running() {
         return Ok(NewtonEnd::Done(None));
     }
@@ -866,6 +933,9 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
             // block only when its old factor stopped preconditioning well.
             let factored = if stage == Stage::Normal {
                 sys.factor_normal_only(mu)?
+            } else if *coupled {
+                // The normal block too, for the chord corrections' normal steps.
+                sys.factor_coupled(mu)? && sys.factor(mu, true, false)?
             } else {
                 let (normal, rest) = (!sys.normal_current, !sys.rest_current);
                 sys.factor(mu, normal, rest)?
@@ -882,6 +952,9 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
                 sys.normal_current = false;
                 break sys.normal_step(&g)?;
             }
+            if *coupled {
+                break sys.coupled_step(&g)?;
+            }
             let tolerance = cg_tolerance(run.ratio(), run.settings.tolerance);
             match sys.full_step(&g, mu, tolerance, MAX_CG_ITERATIONS)? {
                 FullStep::NegativeCurvature => {
@@ -897,6 +970,9 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
                 } => {
                     // Keep the tangential factor for the next step while it preconditions well.
                     let keep = converged && iterations <= REFACTOR_ITERATIONS;
+                    if !converged || iterations > COUPLED_CG_ITERATIONS {
+                        *coupled = true;
+                    }
                     sys.rest_current &= keep;
                     sys.normal_current &= keep;
                     break delta;
@@ -951,6 +1027,8 @@ fn newton_phase(run: &mut Run<'_>) -> Result<NewtonEnd, MinimalError> {
 ///    conjugate gradients left, tangential part included (the tangential Schur complement is
 ///    close to $K_{rr}$). After a long step it is rejected: the frames have turned with the
 ///    surface, and $K_{rr}$'s small eigenvalues amplify the normal error seen in them.
+///    After a step with the whole system's factorisation it is the chord step
+///    $x_2 = x_1 - BK^{-1}B^\top\nabla\operatorname{area}(x_1)$ with that factor instead.
 /// 2. normal steps $x_{k+1} = x_k - N K_{nn}^{-1}N^\top\nabla\operatorname{area}(x_k)$ while
 ///    they at least halve it. A long tangential step leaves the vertices off the surface by
 ///    about κ|δ|²/2, which shows as a normal gradient; each costs a back-substitution.
@@ -974,7 +1052,9 @@ fn chord_corrections(
             break;
         }
         let block = k == 0;
-        let delta = if block {
+        let delta = if block && sys.coupled_current {
+            sys.coupled_step(&g)?
+        } else if block {
             sys.block_step(&g)?
         } else {
             sys.normal_step(&g)?
@@ -1099,6 +1179,7 @@ enum NewtonEnd {
 
 /// Consecutive damped Newton steps after which a non-Delaunay connectivity is flipped.
 const CRAWL_STEPS: usize = 3;
+
 /// Opposite-angle excess over π (radians) that counts as non-Delaunay for that check; flips
 /// themselves use the solver's flip tolerance.
 const FLIP_CHECK_TOLERANCE: f64 = 1e-3;
@@ -1194,6 +1275,7 @@ fn solve_level<'a>(
         })?;
     }
     let mut stop = None;
+    let mut coupled = false;
     if settings.newton {
         for _ in 0..=MAX_FLIP_ROUNDS {
             // Flip before Newton: Newton converges quadratically on a Delaunay mesh, while on a
@@ -1201,7 +1283,7 @@ fn solve_level<'a>(
             if settings.delaunay_flips && run.running() {
                 run.flip()?;
             }
-            match newton_phase(&mut run)? {
+            match newton_phase(&mut run, &mut coupled)? {
                 NewtonEnd::NeedsFlip => continue,
                 NewtonEnd::Done(s) => stop = s,
             }
