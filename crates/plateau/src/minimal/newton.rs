@@ -11,23 +11,22 @@
 //! Cholesky factorisations succeed and shrinks after full steps. A backtracking line search on
 //! the area keeps the iterates monotone.
 //!
-//! **Normal and tangential blocks.** Each free vertex's DOFs are taken in the frame
-//! (N, T₁, T₂) of its vertex normal. The system splits into a *normal block* (one scalar per
-//! free vertex, the cotan Laplacian's pattern) and a *tangential block* (the rest), which near a
-//! minimal surface are almost uncoupled, while the tangential block is some 10⁴ times softer
-//! (area barely changes when vertices slide along the surface). Newton's phase takes *normal
-//! steps* — the normal block alone, refactored each step, as cheap as a Pinkall–Polthier step —
-//! while the gradient is mostly normal, then *full steps*: conjugate gradients on the whole
-//! system preconditioned by the two blocks' factorisations, each followed by chord corrections
-//! with the same factors (one block-Jacobi step, then normal steps). The tangential factor is kept from step to step while it
-//! preconditions well. When it does not — far from the minimum, where the tangential drift
-//! couples the blocks strongly and conjugate gradients need more than
-//! `COUPLED_CG_ITERATIONS` iterations — the rest of the level's full steps factor the whole
-//! system in the same frames instead (one direct solve; the chord corrections' block step becomes
-//! a chord step with that factor). Each block's sparsity pattern is fixed between connectivity changes, so
-//! its symbolic factorisation (AMD, or nested dissection of the vertex graph on large blocks) is
-//! computed once per connectivity. The measurements behind the split are in the docs of the
-//! (private) `NewtonSystem`.
+//! **Normal and tangential blocks.** Each free vertex's DOFs are taken in the frame (N, T₁, T₂) of
+//! its vertex normal. The system splits into a *normal block* (one scalar per free vertex, the
+//! cotan Laplacian's pattern) and a *tangential block* (the rest), which near a minimal surface are
+//! almost uncoupled, while the tangential block is some 10⁴ times softer (area barely changes when
+//! vertices slide along the surface). Newton's phase takes *normal steps* — the normal block alone,
+//! refactored each step, as cheap as a Pinkall–Polthier step — while the gradient is mostly normal,
+//! then *full steps*: conjugate gradients on the whole system preconditioned by the two blocks'
+//! factorisations, each followed by chord corrections with the same factors (one block-Jacobi step,
+//! then normal steps). The tangential factor is kept from step to step while it preconditions well.
+//! When it does not — far from the minimum, where the tangential drift couples the blocks strongly
+//! and conjugate gradients need more than `COUPLED_CG_ITERATIONS` iterations — the rest of the
+//! level's full steps factor the whole system in the same frames instead (one direct solve; the
+//! chord corrections' block step becomes a chord step with that factor). Each block's sparsity
+//! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
+//! dissection of the vertex graph on large blocks) is computed once per connectivity. The
+//! measurements behind the split are in the docs of the (private) `NewtonSystem`.
 //!
 //! **Mesh quality.** On a fixed connectivity the discrete area need not have a critical point
 //! with non-degenerate triangles near the start: on the Enneper and helicoid problems of
