@@ -6,7 +6,6 @@
 //! Any list of triangles renders, manifold or not (a triangle soup, a non-conforming mesh, a
 //! surface with inconsistent orientation): nothing here needs connectivity beyond the indices.
 
-use rayon::prelude::*;
 use std::collections::HashSet;
 use std::fmt;
 
@@ -193,17 +192,6 @@ pub fn render(
     triangles: &[[u32; 3]],
     options: &RenderOptions,
 ) -> Result<Image, RenderError> {
-    render_in_bands(positions, triangles, options, BAND_ROWS)
-}
-
-/// [`render`] with the rasterisation split into bands of `band_rows` sample rows.
-fn render_in_bands(
-    positions: &[DVec3],
-    triangles: &[[u32; 3]],
-    options: &RenderOptions,
-    band_rows: usize,
-) -> Result<Image, RenderError> {
-    let band_rows = band_rows.max(1);
     let (w, h) = (options.width, options.height);
     if w == 0 || h == 0 || w > MAX_SIDE || h > MAX_SIDE {
         return Err(RenderError::BadSize {
@@ -323,153 +311,111 @@ fn render_in_bands(
     let fill = (0.7 * cam.right - 0.15 * cam.up - 0.7 * cam.forward).normalize();
     let near = 1e-6 * radius;
 
-    // Per-triangle setup (projection, shading inputs, screen box) in parallel, in triangle order.
-    let setups: Vec<Raster> = drawn
-        .par_iter()
-        .filter_map(|&t| {
-            let tri = triangles[t];
-            let p = tri.map(|v| positions[v as usize]);
-            let face_n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-            if face_n == DVec3::ZERO {
-                return None;
-            }
-            let proj = p.map(|q| cam.project(q));
-            if proj.iter().any(|(z, _)| *z <= near) {
-                return None;
-            }
-            let s = proj.map(|(_, s)| s);
-            let inv_z = proj.map(|(z, _)| 1.0 / z);
-            let area2 = edge(s[0], s[1], s[2]);
-            if area2.abs() < 1e-12 {
-                return None;
-            }
-            // Which side faces the eye is constant over a planar triangle.
-            let side = if face_n.dot(cam.eye - p[0]) >= 0.0 {
-                1.0
-            } else {
-                -1.0
-            };
-            let corner_n = tri.map(|v| {
-                let n = vertex_normals[v as usize];
-                if options.smooth && n.dot(face_n) > 0.65 {
-                    n
-                } else {
-                    face_n
-                }
-            });
-            let base = if side > 0.0 {
-                options.front_color
-            } else {
-                options.back_color
-            };
-            let field_vals: Option<[f64; 3]> = match (&options.field, range) {
-                (Some(f), Some((lo, hi))) => {
-                    let norm = |v: f64| {
-                        if !v.is_finite() || !lo.is_finite() {
-                            f64::NAN
-                        } else if hi > lo {
-                            (v - lo) / (hi - lo)
-                        } else {
-                            0.5
-                        }
-                    };
-                    Some(match f.location {
-                        FieldLocation::Vertex => tri.map(|v| norm(f.values[v as usize])),
-                        FieldLocation::Face => [norm(f.values[t]); 3],
-                    })
-                }
-                _ => None,
-            };
-            let xmin = s.iter().map(|q| q[0]).fold(f64::INFINITY, f64::min);
-            let xmax = s.iter().map(|q| q[0]).fold(f64::NEG_INFINITY, f64::max);
-            let ymin = s.iter().map(|q| q[1]).fold(f64::INFINITY, f64::min);
-            let ymax = s.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max);
-            let x0 = (xmin - 0.5).floor().max(0.0) as i64;
-            let x1 = (xmax + 0.5).ceil().min(view_w as f64 - 1.0) as i64;
-            let y0 = (ymin - 0.5).floor().max(0.0) as i64;
-            let y1 = (ymax + 0.5).ceil().min(sh as f64 - 1.0) as i64;
-            (x0 <= x1 && y0 <= y1).then_some(Raster {
-                p,
-                face_n,
-                s,
-                inv_z,
-                area2,
-                side,
-                corner_n,
-                base,
-                field_vals,
-                rows: (y0, y1),
-                cols: (x0, x1),
-            })
-        })
-        .collect();
-    // Rasterise in bands of sample rows, in parallel; within a band the triangles come in their
-    // order, so every sample sees the same depth tests as a sequential pass and the image does not
-    // depend on the number of threads.
-    let band = band_rows as i64;
-    let n_bands = (sh as usize).div_ceil(band_rows);
-    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); n_bands];
-    for (k, r) in setups.iter().enumerate() {
-        for b in (r.rows.0 / band)..=(r.rows.1 / band) {
-            bins[b as usize].push(k as u32);
+    for &t in &drawn {
+        let tri = triangles[t];
+        let p = tri.map(|v| positions[v as usize]);
+        let face_n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+        if face_n == DVec3::ZERO {
+            continue;
         }
-    }
-    let stride = band_rows * sw as usize;
-    depth
-        .par_chunks_mut(stride)
-        .zip(color.par_chunks_mut(stride))
-        .zip(bins.par_iter())
-        .enumerate()
-        .for_each(|(b, ((depth, color), bin))| {
-            let first = b as i64 * band;
-            let last = first + band - 1;
-            for &k in bin {
-                let r = &setups[k as usize];
-                let (p, s, inv_z, area2, side) = (r.p, r.s, r.inv_z, r.area2, r.side);
-                for y in r.rows.0.max(first)..=r.rows.1.min(last) {
-                    for x in r.cols.0..=r.cols.1 {
-                        let c = [x as f64 + 0.5, y as f64 + 0.5];
-                        let b = [
-                            edge(s[1], s[2], c) / area2,
-                            edge(s[2], s[0], c) / area2,
-                            edge(s[0], s[1], c) / area2,
-                        ];
-                        if b.iter().any(|&v| v < -1e-9) {
-                            continue;
-                        }
-                        let iz = b[0] * inv_z[0] + b[1] * inv_z[1] + b[2] * inv_z[2];
-                        let z = 1.0 / iz;
-                        let i = (y - first) as usize * sw as usize + x as usize;
-                        if z >= depth[i] {
-                            continue;
-                        }
-                        depth[i] = z;
-                        // Perspective-correct barycentric weights.
-                        let l = [0, 1, 2].map(|k| b[k] * inv_z[k] * z);
-                        let pos = l[0] * p[0] + l[1] * p[1] + l[2] * p[2];
-                        let v = (cam.eye - pos).normalize_or_zero();
-                        let cn = r.corner_n;
-                        let mut n =
-                            (l[0] * cn[0] + l[1] * cn[1] + l[2] * cn[2]).normalize_or_zero() * side;
-                        if n.dot(v) <= 0.0 {
-                            n = r.face_n * side;
-                        }
-                        let base = match r.field_vals {
-                            Some(fv) => {
-                                let c = viridis(l[0] * fv[0] + l[1] * fv[1] + l[2] * fv[2]);
-                                if side > 0.0 {
-                                    c
-                                } else {
-                                    c.map(|x| 0.55 * x + 0.1)
-                                }
-                            }
-                            None => r.base,
-                        };
-                        color[i] = shade(base, n, v, key, fill, r.field_vals.is_some());
-                    }
-                }
+        let proj = p.map(|q| cam.project(q));
+        if proj.iter().any(|(z, _)| *z <= near) {
+            continue;
+        }
+        let s = proj.map(|(_, s)| s);
+        let inv_z = proj.map(|(z, _)| 1.0 / z);
+        let area2 = edge(s[0], s[1], s[2]);
+        if area2.abs() < 1e-12 {
+            continue;
+        }
+        // Which side faces the eye is constant over a planar triangle.
+        let side = if face_n.dot(cam.eye - p[0]) >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        let corner_n = tri.map(|v| {
+            let n = vertex_normals[v as usize];
+            if options.smooth && n.dot(face_n) > 0.65 {
+                n
+            } else {
+                face_n
             }
         });
+        let base_const = if side > 0.0 {
+            options.front_color
+        } else {
+            options.back_color
+        };
+        let field_vals: Option<[f64; 3]> = match (&options.field, range) {
+            (Some(f), Some((lo, hi))) => {
+                let norm = |v: f64| {
+                    if !v.is_finite() || !lo.is_finite() {
+                        f64::NAN
+                    } else if hi > lo {
+                        (v - lo) / (hi - lo)
+                    } else {
+                        0.5
+                    }
+                };
+                Some(match f.location {
+                    FieldLocation::Vertex => tri.map(|v| norm(f.values[v as usize])),
+                    FieldLocation::Face => [norm(f.values[t]); 3],
+                })
+            }
+            _ => None,
+        };
+        let xmin = s.iter().map(|q| q[0]).fold(f64::INFINITY, f64::min);
+        let xmax = s.iter().map(|q| q[0]).fold(f64::NEG_INFINITY, f64::max);
+        let ymin = s.iter().map(|q| q[1]).fold(f64::INFINITY, f64::min);
+        let ymax = s.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max);
+        let x0 = (xmin - 0.5).floor().max(0.0) as i64;
+        let x1 = (xmax + 0.5).ceil().min(view_w as f64 - 1.0) as i64;
+        let y0 = (ymin - 0.5).floor().max(0.0) as i64;
+        let y1 = (ymax + 0.5).ceil().min(sh as f64 - 1.0) as i64;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let c = [x as f64 + 0.5, y as f64 + 0.5];
+                let b = [
+                    edge(s[1], s[2], c) / area2,
+                    edge(s[2], s[0], c) / area2,
+                    edge(s[0], s[1], c) / area2,
+                ];
+                if b.iter().any(|&v| v < -1e-9) {
+                    continue;
+                }
+                let iz = b[0] * inv_z[0] + b[1] * inv_z[1] + b[2] * inv_z[2];
+                let z = 1.0 / iz;
+                let i = y as usize * sw as usize + x as usize;
+                if z >= depth[i] {
+                    continue;
+                }
+                depth[i] = z;
+                // Perspective-correct barycentric weights.
+                let l = [0, 1, 2].map(|k| b[k] * inv_z[k] * z);
+                let pos = l[0] * p[0] + l[1] * p[1] + l[2] * p[2];
+                let v = (cam.eye - pos).normalize_or_zero();
+                let mut n = (l[0] * corner_n[0] + l[1] * corner_n[1] + l[2] * corner_n[2])
+                    .normalize_or_zero()
+                    * side;
+                if n.dot(v) <= 0.0 {
+                    n = face_n * side;
+                }
+                let base = match field_vals {
+                    Some(fv) => {
+                        let c = viridis(l[0] * fv[0] + l[1] * fv[1] + l[2] * fv[2]);
+                        if side > 0.0 {
+                            c
+                        } else {
+                            c.map(|x| 0.55 * x + 0.1)
+                        }
+                    }
+                    None => base_const,
+                };
+                color[i] = shade(base, n, v, key, fill, field_vals.is_some());
+            }
+        }
+    }
 
     if options.wireframe {
         draw_edges(
@@ -542,26 +488,6 @@ fn camera(o: &RenderOptions, centre: DVec3, radius: f64, vw: f64, vh: f64) -> Ca
         cx: 0.5 * vw,
         cy: 0.5 * vh,
     }
-}
-
-/// Sample rows per rasterisation band (the unit of parallel work).
-const BAND_ROWS: usize = 32;
-
-/// What rasterising one triangle needs: corners, screen positions, 1/depth, shading inputs, and
-/// its box of sample rows and columns (inclusive).
-struct Raster {
-    p: [DVec3; 3],
-    face_n: DVec3,
-    s: [[f64; 2]; 3],
-    inv_z: [f64; 3],
-    area2: f64,
-    /// +1 when the front faces the eye, −1 for the back.
-    side: f64,
-    corner_n: [DVec3; 3],
-    base: [f64; 3],
-    field_vals: Option<[f64; 3]>,
-    rows: (i64, i64),
-    cols: (i64, i64),
 }
 
 /// Twice the signed area of (a, b, c) in screen coordinates.
@@ -831,59 +757,6 @@ mod tests {
             let img = render(&p, &t, &o).unwrap();
             assert!(covered(&img) > 100);
         }
-    }
-
-    #[test]
-    fn the_image_does_not_depend_on_threads_or_bands() {
-        // A wavy sheet that overlaps itself on screen, with a colour field, across many bands:
-        // the bands rasterise in parallel, so the depth tests must come out as in one pass.
-        let n = 40;
-        let mut p = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
-                p.push(DVec3::new(u, v, 0.3 * (6.0 * u).sin() * (4.0 * v).cos()));
-            }
-        }
-        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-        let mut t = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        let o = RenderOptions {
-            width: 320,
-            height: 240,
-            elevation_deg: 10.0,
-            wireframe: true,
-            field: Some(ScalarField {
-                values: p.iter().map(|q| q.z).collect(),
-                location: FieldLocation::Vertex,
-                label: "z".into(),
-            }),
-            ..RenderOptions::default()
-        };
-        let pool = |k| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(k)
-                .build()
-                .unwrap()
-        };
-        let one = pool(1).install(|| render(&p, &t, &o).unwrap());
-        let four = pool(4).install(|| render(&p, &t, &o).unwrap());
-        assert!(
-            covered(&one) > 320 * 240 / 8,
-            "the sheet fills part of the view"
-        );
-        assert!(one.pixels == four.pixels);
-        // Nor on the band height: one band is the plain sequential pass, 7 rows cut triangles
-        // at many band edges.
-        let single = render_in_bands(&p, &t, &o, 1 << 20).unwrap();
-        let thin = pool(4).install(|| render_in_bands(&p, &t, &o, 7).unwrap());
-        assert!(single.pixels == one.pixels);
-        assert!(thin.pixels == one.pixels);
     }
 
     #[test]
