@@ -84,6 +84,18 @@ fn outer(a: DVec3, b: DVec3) -> DMat3 {
     DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
+/// A triangle's unit normal n, twice its area, and its edges $e_k = x_{k+2} - x_{k+1}$ (opposite
+/// corner k); `None` for a degenerate or non-finite triangle.
+fn triangle_frame(x: [DVec3; 3]) -> Option<(DVec3, f64, [DVec3; 3])> {
+    let c = (x[1] - x[0]).cross(x[2] - x[0]);
+    let two_area = c.length();
+    if !(two_area > 0.0 && two_area.is_finite()) {
+        return None;
+    }
+    let e = std::array::from_fn(|k| x[(k + 2) % 3] - x[(k + 1) % 3]);
+    Some((c / two_area, two_area, e))
+}
+
 /// The 3×3 blocks $\partial^2 A/\partial x_k\partial x_j$ of the area Hessian of one triangle with
 /// corners $x_0, x_1, x_2$, `[k][j]`.
 ///
@@ -94,13 +106,7 @@ fn outer(a: DVec3, b: DVec3) -> DMat3 {
 /// \;-\; \frac{1}{4A}[e_k]_\times(I - nn^\top)[e_j]_\times,$$
 /// where $s_{kj} = +1$ if $j = k+2$, $-1$ if $j = k+1$, $0$ if $j = k$ (indices mod 3).
 fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
-    let c = (x[1] - x[0]).cross(x[2] - x[0]);
-    let two_area = c.length();
-    if !(two_area > 0.0 && two_area.is_finite()) {
-        return None;
-    }
-    let n = c / two_area;
-    let e: [DVec3; 3] = std::array::from_fn(|k| x[(k + 2) % 3] - x[(k + 1) % 3]);
+    let (n, two_area, e) = triangle_frame(x)?;
     let u: [DVec3; 3] = std::array::from_fn(|k| e[k].cross(n));
     let nx = skew(n);
     // [e_k]×(I − nnᵀ)[e_j]× = e_j e_kᵀ − (e_k·e_j) I + (e_k × n)(e_j × n)ᵀ.
@@ -131,13 +137,7 @@ fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
 /// $a_k^\top M_{kj} a_j = (a_k\cdot e_j)(e_k\cdot a_j) - (e_k\cdot e_j)(a_k\cdot a_j)
 /// + (a_k\cdot u_k)(u_j\cdot a_j)$ and $a_k^\top[n]_\times a_j = a_k\cdot(n\times a_j)$.
 fn triangle_directional_hessian(x: [DVec3; 3], a: [DVec3; 3]) -> Option<[[f64; 3]; 3]> {
-    let c = (x[1] - x[0]).cross(x[2] - x[0]);
-    let two_area = c.length();
-    if !(two_area > 0.0 && two_area.is_finite()) {
-        return None;
-    }
-    let n = c / two_area;
-    let e: [DVec3; 3] = std::array::from_fn(|k| x[(k + 2) % 3] - x[(k + 1) % 3]);
+    let (n, two_area, e) = triangle_frame(x)?;
     let au: [f64; 3] = std::array::from_fn(|k| a[k].dot(e[k].cross(n)));
     let mut h = [[0.0; 3]; 3];
     for k in 0..3 {
