@@ -56,7 +56,7 @@
 use super::descent::{
     area_change, descend, dot, project_admissible, Conditions, Descent, Manifold, Sink,
 };
-use super::newton::skew;
+use super::newton::{dof_order, dof_pattern, skew};
 use super::pinkall_polthier::{
     area_increase, check_degenerate, max_displacement, project, AreaIncrease, LevelRecord, Phase,
 };
@@ -582,39 +582,11 @@ impl KktSystem {
     ) -> Result<Self, MinimalError> {
         let pattern = P1Pattern::new(mesh);
         let n = mesh.n_vertices();
-        let mut first = Vec::with_capacity(n);
-        let mut count = Vec::with_capacity(n);
-        let mut basis = Vec::with_capacity(n);
-        let mut dofs = 0;
-        for c in conditions {
-            let (k, b) = tangent_basis(c);
-            first.push(dofs);
-            count.push(k);
-            basis.push(b);
-            dofs += k;
-        }
-        // Column (j, b) holds the rows (i, a) with i adjacent to j (or i = j), row ≥ column.
-        // Vertex rows are sorted and the DOFs of a vertex consecutive, so the rows come sorted.
+        let (count, basis): (Vec<usize>, Vec<[DVec3; 3]>) =
+            conditions.iter().map(tangent_basis).unzip();
         let p = pattern.symbolic();
-        let mut col_ptr = Vec::with_capacity(dofs + 1);
-        col_ptr.push(0usize);
-        let mut row_idx = Vec::new();
-        for j in 0..n {
-            for b in 0..count[j] {
-                let col = first[j] + b;
-                for &i in p.row_idx_of_col_raw(j) {
-                    for a in 0..count[i] {
-                        let row = first[i] + a;
-                        if row >= col {
-                            row_idx.push(row);
-                        }
-                    }
-                }
-                col_ptr.push(row_idx.len());
-            }
-        }
-        let nnz = row_idx.len();
-        let matrix_pattern = SymbolicSparseColMat::new_checked(dofs, dofs, col_ptr, None, row_idx);
+        let (first, matrix_pattern) = dof_pattern(p, &count);
+        let nnz = matrix_pattern.compute_nnz();
         // Fill-reducing ordering of the vertex graph, each vertex's DOFs kept together (its
         // blocks are dense): AMD unless nested dissection is asked for. On the cube at n = 32
         // (18k DOFs) either took 3.6 s, and AMD of the DOF graph itself 5.2 s.
@@ -626,12 +598,7 @@ impl KktSystem {
                 .permutation()
                 .map_or_else(|| (0..n).collect(), <[usize]>::to_vec),
         };
-        let ordering = SymmetricOrdering::Custom(
-            order
-                .iter()
-                .flat_map(|&v| first[v]..first[v] + count[v])
-                .collect(),
-        );
+        let ordering = SymmetricOrdering::Custom(dof_order(&order, &first, &count));
         let symbolic = SymbolicCholesky::new(
             matrix_pattern.as_ref(),
             &CholeskyOptions {

@@ -286,6 +286,48 @@ struct Block<T: FactorScalar> {
     factor: Option<Cholesky<T>>,
 }
 
+/// The lower triangle of a symmetric system with `k[v]` DOFs at vertex v on the vertex adjacency
+/// `vertices` (every pair of DOFs at adjacent or equal vertices coupled), the DOFs of a vertex
+/// numbered consecutively from `offset[v]`; returns `(offset, pattern)`, rows sorted in each
+/// column.
+pub(crate) fn dof_pattern(
+    vertices: SymbolicSparseColMatRef<'_, usize>,
+    k: &[usize],
+) -> (Vec<usize>, SymbolicSparseColMat<usize>) {
+    let n = k.len();
+    let mut offset = vec![0; n];
+    let mut n_dofs = 0;
+    for v in 0..n {
+        offset[v] = n_dofs;
+        n_dofs += k[v];
+    }
+    let mut col_ptr = vec![0usize];
+    let mut row_idx = Vec::new();
+    for j in 0..n {
+        for b in 0..k[j] {
+            for &i in vertices.row_idx_of_col_raw(j) {
+                if i < j {
+                    continue;
+                }
+                let first = if i == j { b } else { 0 };
+                row_idx.extend((first..k[i]).map(|a| offset[i] + a));
+            }
+            col_ptr.push(row_idx.len());
+        }
+    }
+    let pattern = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
+    (offset, pattern)
+}
+
+/// The DOF order of [`dof_pattern`]'s numbering that follows the vertex order `order`, each
+/// vertex's DOFs kept together (its blocks are dense).
+pub(crate) fn dof_order(order: &[usize], offset: &[usize], k: &[usize]) -> Vec<usize> {
+    order
+        .iter()
+        .flat_map(|&v| offset[v]..offset[v] + k[v])
+        .collect()
+}
+
 impl<T: FactorScalar> Block<T> {
     /// The block's pattern and symbolic factorisation on the vertex adjacency `vertices`,
     /// ordered by `order` (a nested dissection of the vertices, each vertex's DOFs kept together
@@ -296,40 +338,13 @@ impl<T: FactorScalar> Block<T> {
         k: Vec<usize>,
         order: Option<&[usize]>,
     ) -> Result<Self, MinimalError> {
-        let n = k.len();
-        let mut offset = vec![0; n];
-        let mut n_dofs = 0;
-        for v in 0..n {
-            offset[v] = n_dofs;
-            n_dofs += k[v];
-        }
+        let (offset, pattern) = dof_pattern(vertices, &k);
+        let n_dofs = pattern.nrows();
+        let nnz = pattern.compute_nnz();
         let ordering = match order {
-            Some(order) => SymmetricOrdering::Custom(
-                order
-                    .iter()
-                    .flat_map(|&v| (0..k[v]).map(move |a| (v, a)))
-                    .map(|(v, a)| offset[v] + a)
-                    .collect(),
-            ),
+            Some(order) => SymmetricOrdering::Custom(dof_order(order, &offset, &k)),
             _ => SymmetricOrdering::Amd,
         };
-        // Lower triangle, column by column with sorted rows.
-        let mut col_ptr = vec![0usize];
-        let mut row_idx = Vec::new();
-        for j in 0..n {
-            for b in 0..k[j] {
-                for &i in vertices.row_idx_of_col_raw(j) {
-                    if i < j || k[i] == 0 {
-                        continue;
-                    }
-                    let first = if i == j { b } else { 0 };
-                    row_idx.extend((first..k[i]).map(|a| offset[i] + a));
-                }
-                col_ptr.push(row_idx.len());
-            }
-        }
-        let nnz = row_idx.len();
-        let pattern = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
         let symbolic = if n_dofs > 0 {
             Some(SymbolicCholesky::new(
                 pattern.as_ref(),
@@ -489,7 +504,7 @@ struct NewtonSystem {
     coupled_current: bool,
     /// The vertex ordering of the blocks (`None`: AMD), kept for `coupled`.
     order: Option<Vec<usize>>,
-    /// Per vertex: its number of free DOFs.
+    /// Per vertex: its number of free DOFs (`tangent_basis`).
     dofs: Vec<usize>,
 }
 
@@ -517,13 +532,7 @@ impl NewtonSystem {
             }
             _ => None,
         };
-        let dofs = conditions
-            .iter()
-            .zip(&free)
-            .map(|(c, &f)| if f { 3 } else { tangent_basis(c).0 })
-            .collect();
-        let order_kept = order.clone();
-        let order = order.as_deref();
+        let dofs = conditions.iter().map(|c| tangent_basis(c).0).collect();
         let rest_k = conditions
             .iter()
             .zip(&free)
@@ -535,7 +544,7 @@ impl NewtonSystem {
                     vertices,
                     vec![0; n],
                     free.iter().map(|&f| usize::from(f)).collect(),
-                    order,
+                    order.as_deref(),
                 )
             },
             || {
@@ -543,7 +552,7 @@ impl NewtonSystem {
                     vertices,
                     free.iter().map(|&f| usize::from(f)).collect(),
                     rest_k,
-                    order,
+                    order.as_deref(),
                 )
             },
         );
@@ -561,7 +570,7 @@ impl NewtonSystem {
             normal_hessian: vec![0.0; nnz],
             coupled: None,
             coupled_current: false,
-            order: order_kept,
+            order,
             dofs,
         })
     }
