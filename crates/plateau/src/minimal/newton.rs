@@ -25,8 +25,11 @@
 //! level's full steps factor the whole system in the same frames instead (one direct solve; the
 //! chord corrections' block step becomes a chord step with that factor). Each block's sparsity
 //! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
-//! dissection of the vertex graph on large blocks) is computed once per connectivity. The
-//! measurements behind the split are in the docs of the (private) `NewtonSystem`.
+//! dissection of the vertex graph on large blocks) is computed once per connectivity; the
+//! tangential block's, the larger, runs on a second thread during the (sequential) normal steps.
+//! The per-triangle Hessians are computed in parallel and added into the blocks in face order,
+//! so results do not depend on the thread count. The measurements behind the split are in the
+//! docs of the (private) `NewtonSystem`.
 //!
 //! **Mesh quality.** On a fixed connectivity the discrete area need not have a critical point
 //! with non-degenerate triangles near the start: on the Enneper and helicoid problems of
@@ -53,6 +56,7 @@ use std::time::Instant;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::MatMut;
 use glam::DMat3;
+use rayon::prelude::*;
 
 use super::mean_curvature::{check_positions, vertex_normals};
 use super::pinkall_polthier::{
@@ -181,17 +185,22 @@ impl AreaHessian {
         self.blocks.fill(DMat3::ZERO);
         let diag = self.pattern.diagonal_slots();
         let slots = self.pattern.halfedge_slots();
-        for (f, t) in mesh.triangles().iter().enumerate() {
-            let h = triangle_hessian(t.map(|v| pos[v])).ok_or(f)?;
-            for k in 0..3 {
-                let k1 = (k + 1) % 3;
-                let [a, b] = slots[3 * f + k]; // halfedge k: corner k → k+1
-                self.blocks[a as usize] += h[k][k1];
-                self.blocks[b as usize] += h[k1][k];
-                self.blocks[diag[t[k].idx()] as usize] += h[k][k];
-            }
-        }
-        Ok(())
+        let triangles = mesh.triangles();
+        let blocks = &mut self.blocks;
+        by_face(
+            triangles.len(),
+            |f| triangle_hessian(triangles[f].map(|v| pos[v])),
+            |f, h| {
+                let t = triangles[f];
+                for k in 0..3 {
+                    let k1 = (k + 1) % 3;
+                    let [a, b] = slots[3 * f + k]; // halfedge k: corner k → k+1
+                    blocks[a as usize] += h[k][k1];
+                    blocks[b as usize] += h[k1][k];
+                    blocks[diag[t[k].idx()] as usize] += h[k][k];
+                }
+            },
+        )
     }
 
     /// Fills `out` (one value per slot of the pattern) with $a_i^\top H_{ij} a_j$ for one
@@ -207,18 +216,24 @@ impl AreaHessian {
         out.fill(0.0);
         let diag = self.pattern.diagonal_slots();
         let slots = self.pattern.halfedge_slots();
-        for (f, t) in mesh.triangles().iter().enumerate() {
-            let h = triangle_directional_hessian(t.map(|v| pos[v]), t.map(|v| dir[v.idx()]))
-                .ok_or(f)?;
-            for k in 0..3 {
-                let k1 = (k + 1) % 3;
-                let [a, b] = slots[3 * f + k];
-                out[a as usize] += h[k][k1];
-                out[b as usize] += h[k1][k];
-                out[diag[t[k].idx()] as usize] += h[k][k];
-            }
-        }
-        Ok(())
+        let triangles = mesh.triangles();
+        by_face(
+            triangles.len(),
+            |f| {
+                let t = triangles[f];
+                triangle_directional_hessian(t.map(|v| pos[v]), t.map(|v| dir[v.idx()]))
+            },
+            |f, h| {
+                let t = triangles[f];
+                for k in 0..3 {
+                    let k1 = (k + 1) % 3;
+                    let [a, b] = slots[3 * f + k];
+                    out[a as usize] += h[k][k1];
+                    out[b as usize] += h[k1][k];
+                    out[diag[t[k].idx()] as usize] += h[k][k];
+                }
+            },
+        )
     }
 
     /// The block $\partial^2\operatorname{area}/\partial x_i\partial x_j$ (entry (α, β) is
@@ -254,6 +269,32 @@ impl AreaHessian {
     }
 }
 
+/// Faces per batch of [`by_face`]: its buffer stays in the cache.
+const FACE_BATCH: usize = 2048;
+
+/// `scatter(f, &compute(f))` for every face f in order, the `compute`s of a batch of faces in
+/// parallel (they are the expensive part) and the `scatter`s sequential (they add into shared
+/// slots), so the result does not depend on the thread count; `Err(f)` for the first face whose
+/// `compute` is `None`.
+fn by_face<R: Send>(
+    n_faces: usize,
+    compute: impl Fn(usize) -> Option<R> + Sync,
+    mut scatter: impl FnMut(usize, &R),
+) -> Result<(), usize> {
+    let mut batch: Vec<Option<R>> = Vec::with_capacity(FACE_BATCH.min(n_faces));
+    for start in (0..n_faces).step_by(FACE_BATCH) {
+        let end = (start + FACE_BATCH).min(n_faces);
+        (start..end)
+            .into_par_iter()
+            .map(&compute)
+            .collect_into_vec(&mut batch);
+        for (f, r) in (start..end).zip(&batch) {
+            scatter(f, r.as_ref().ok_or(f)?);
+        }
+    }
+    Ok(())
+}
+
 /// The exact Hessian of the discrete area at `pos` (see [`AreaHessian`]).
 ///
 /// # Errors
@@ -282,8 +323,35 @@ struct Block<T: FactorScalar> {
     n_dofs: usize,
     pattern: SymbolicSparseColMat<usize>,
     values: Vec<f64>,
-    symbolic: Option<SymbolicCholesky>,
+    symbolic: Analysis,
     factor: Option<Cholesky<T>>,
+}
+
+/// A block's symbolic factorisation: done, or still running on another thread.
+enum Analysis {
+    /// `None` for a block without DOFs.
+    Ready(Option<SymbolicCholesky>),
+    Running(std::thread::JoinHandle<Result<SymbolicCholesky, SolveError>>),
+}
+
+impl Analysis {
+    /// The symbolic factorisation, waiting for it if it is still running (a panic there is
+    /// resumed here).
+    fn get(&mut self) -> Result<Option<&SymbolicCholesky>, SolveError> {
+        if let Analysis::Running(_) = self {
+            let Analysis::Running(handle) = std::mem::replace(self, Analysis::Ready(None)) else {
+                unreachable!("matched above");
+            };
+            let symbolic = handle
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
+            *self = Analysis::Ready(Some(symbolic));
+        }
+        match self {
+            Analysis::Ready(s) => Ok(s.as_ref()),
+            Analysis::Running(_) => unreachable!("joined above"),
+        }
+    }
 }
 
 /// The lower triangle of a symmetric system with `k[v]` DOFs at vertex v on the vertex adjacency
@@ -338,34 +406,66 @@ impl<T: FactorScalar> Block<T> {
         k: Vec<usize>,
         order: Option<&[usize]>,
     ) -> Result<Self, MinimalError> {
+        let mut block = Self::layout(vertices, first, k);
+        if let Some(options) = block.analysis_options(order) {
+            block.symbolic = Analysis::Ready(Some(SymbolicCholesky::new(
+                block.pattern.as_ref(),
+                &options,
+            )?));
+        }
+        Ok(block)
+    }
+
+    /// [`Block::new`] with the symbolic factorisation running on its own thread until the first
+    /// factorisation needs it, so that it overlaps with work on the other blocks.
+    fn new_in_background(
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+        first: Vec<usize>,
+        k: Vec<usize>,
+        order: Option<&[usize]>,
+    ) -> Self {
+        let mut block = Self::layout(vertices, first, k);
+        if let Some(options) = block.analysis_options(order) {
+            let pattern = block.pattern.clone();
+            block.symbolic = Analysis::Running(std::thread::spawn(move || {
+                SymbolicCholesky::new(pattern.as_ref(), &options)
+            }));
+        }
+        block
+    }
+
+    /// The analysis options for the ordering `order` (see [`Block::new`]); `None` for a block
+    /// without DOFs.
+    fn analysis_options(&self, order: Option<&[usize]>) -> Option<CholeskyOptions> {
+        let ordering = match order {
+            Some(order) => SymmetricOrdering::Custom(dof_order(order, &self.offset, &self.k)),
+            _ => SymmetricOrdering::Amd,
+        };
+        (self.n_dofs > 0).then(|| CholeskyOptions {
+            ordering,
+            ..CholeskyOptions::default()
+        })
+    }
+
+    /// The block's numbering and pattern, not yet analysed.
+    fn layout(
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+        first: Vec<usize>,
+        k: Vec<usize>,
+    ) -> Self {
         let (offset, pattern) = dof_pattern(vertices, &k);
         let n_dofs = pattern.nrows();
         let nnz = pattern.compute_nnz();
-        let ordering = match order {
-            Some(order) => SymmetricOrdering::Custom(dof_order(order, &offset, &k)),
-            _ => SymmetricOrdering::Amd,
-        };
-        let symbolic = if n_dofs > 0 {
-            Some(SymbolicCholesky::new(
-                pattern.as_ref(),
-                &CholeskyOptions {
-                    ordering,
-                    ..CholeskyOptions::default()
-                },
-            )?)
-        } else {
-            None
-        };
-        Ok(Block {
+        Block {
             first,
             k,
             offset,
             n_dofs,
             pattern,
             values: vec![0.0; nnz],
-            symbolic,
+            symbolic: Analysis::Ready(None),
             factor: None,
-        })
+        }
     }
 
     /// Assembles the block of $B^\top(H + \mu L\otimes I)B$ and factors it; `Ok(false)` if it is
@@ -390,7 +490,7 @@ impl<T: FactorScalar> Block<T> {
         vertices: SymbolicSparseColMatRef<'_, usize>,
         entry: impl Fn(usize, usize, usize, usize, usize) -> f64,
     ) -> Result<bool, MinimalError> {
-        let Some(symbolic) = &self.symbolic else {
+        let Some(symbolic) = self.symbolic.get()? else {
             return Ok(true);
         };
         let mut out = 0;
@@ -421,6 +521,38 @@ impl<T: FactorScalar> Block<T> {
             Err(SolveError::NotPositiveDefinite { .. }) => Ok(false),
             Err(e) => Err(e.into()),
         }
+    }
+
+    /// The same block (numbering, pattern and symbolic factorisation) with its factor in
+    /// precision `U`, not yet factored. The analysis must be done (not [`Block::new_in_background`]).
+    fn in_precision<U: FactorScalar>(&mut self) -> Result<Block<U>, MinimalError> {
+        let symbolic = self.symbolic.get()?.cloned();
+        Ok(Block {
+            first: self.first.clone(),
+            k: self.k.clone(),
+            offset: self.offset.clone(),
+            n_dofs: self.n_dofs,
+            pattern: self.pattern.clone(),
+            values: vec![0.0; self.values.len()],
+            symbolic: Analysis::Ready(symbolic),
+            factor: None,
+        })
+    }
+
+    /// The step δ = −F K⁻¹ Fᵀ g with this block's frame vectors F and last factorisation, zero
+    /// on the DOFs of other blocks.
+    fn step(
+        &self,
+        basis: &[[DVec3; 3]],
+        g: &VertexData<DVec3>,
+    ) -> Result<VertexData<DVec3>, MinimalError> {
+        let mut x = vec![0.0; self.n_dofs];
+        self.gather(basis, g.as_slice(), &mut x);
+        x.iter_mut().for_each(|a| *a = -*a);
+        self.solve_in_place(&mut x)?;
+        let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
+        self.scatter_add(basis, &x, delta.as_mut_slice());
+        Ok(delta)
     }
 
     /// `out[dof(v, a)] = ⟨frame vector a of v, field[v]⟩`.
@@ -486,6 +618,13 @@ struct NewtonSystem {
     basis: Vec<[DVec3; 3]>,
     free: Vec<bool>,
     normal: Block<f64>,
+    /// The normal block in single precision, for the normal stage's steps. Solved to a relative
+    /// accuracy of about 6e-8 · cond (cond ≈ 3e3 on the 10k catenoid), such a step is an inexact
+    /// Newton step with forcing term ~1e-4: the next gradient ratio is about 1e-4 r + C r², and
+    /// the stage ends before r falls below ~1e-5, where the second term still dominates. Half
+    /// the memory traffic makes its factorisation about twice as fast. The full steps' chord
+    /// corrections, which must reach the final tolerance, use the double-precision `normal`.
+    normal_single: Block<f32>,
     /// Single precision: it only preconditions (cond ≈ 3e3 on the 10k catenoid, so its solves
     /// are accurate to ~1e-4), and half the memory traffic makes its factorisation and solves
     /// about twice as fast.
@@ -538,25 +677,22 @@ impl NewtonSystem {
             .zip(&free)
             .map(|(c, &f)| if f { 2 } else { tangent_basis(c).0 })
             .collect();
-        let (normal, rest) = rayon::join(
-            || {
-                Block::new(
-                    vertices,
-                    vec![0; n],
-                    free.iter().map(|&f| usize::from(f)).collect(),
-                    order.as_deref(),
-                )
-            },
-            || {
-                Block::new(
-                    vertices,
-                    free.iter().map(|&f| usize::from(f)).collect(),
-                    rest_k,
-                    order.as_deref(),
-                )
-            },
+        // The rest block is first factored at the first full step, after the normal steps:
+        // its analysis (the larger one, two DOFs per free vertex) runs meanwhile on the core
+        // the sequential normal steps leave idle.
+        let rest = Block::new_in_background(
+            vertices,
+            free.iter().map(|&f| usize::from(f)).collect(),
+            rest_k,
+            order.as_deref(),
         );
-        let (normal, rest) = (normal?, rest?);
+        let mut normal = Block::new(
+            vertices,
+            vec![0; n],
+            free.iter().map(|&f| usize::from(f)).collect(),
+            order.as_deref(),
+        )?;
+        let normal_single = normal.in_precision()?;
         let nnz = pattern.nnz();
         Ok(NewtonSystem {
             stiffness: vec![0.0; nnz],
@@ -564,6 +700,7 @@ impl NewtonSystem {
             basis,
             free,
             normal,
+            normal_single,
             rest,
             rest_current: false,
             normal_current: false,
@@ -615,16 +752,14 @@ impl NewtonSystem {
     }
 
     /// Factors the normal block from [`NewtonSystem::linearise_normal`]'s values at damping
-    /// `mu`; `Ok(false)` if it is not positive definite.
+    /// `mu`, in single precision, for a normal-stage step; `Ok(false)` if it is not positive
+    /// definite.
     fn factor_normal_only(&mut self, mu: f64) -> Result<bool, MinimalError> {
         let (h, l, basis) = (&self.normal_hessian, &self.stiffness, &self.basis);
-        let ok = self
-            .normal
+        self.normal_single
             .factor_with(self.hessian.pattern.symbolic(), |s, i, _, j, _| {
                 h[s] + mu * l[s] * basis[i][0].dot(basis[j][0])
-            })?;
-        self.normal_current = ok;
-        Ok(ok)
+            })
     }
 
     /// Sets the free vertices' frames to (N, T₁, T₂) at `pos`.
@@ -731,16 +866,16 @@ impl NewtonSystem {
         (norm(&n), norm(&r))
     }
 
-    /// The normal Newton step: δ = −N K_nn⁻¹ Nᵀg on the free vertices, zero elsewhere.
+    /// The normal Newton step: δ = −N K_nn⁻¹ Nᵀg on the free vertices, zero elsewhere, with the
+    /// normal block's factor of the last full step.
     fn normal_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
-        let mut x = vec![0.0; self.normal.n_dofs];
-        self.normal.gather(&self.basis, g.as_slice(), &mut x);
-        x.iter_mut().for_each(|a| *a = -*a);
-        self.normal.solve_in_place(&mut x)?;
-        let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
-        self.normal
-            .scatter_add(&self.basis, &x, delta.as_mut_slice());
-        Ok(delta)
+        self.normal.step(&self.basis, g)
+    }
+
+    /// The normal-stage step: the same with [`NewtonSystem::factor_normal_only`]'s
+    /// single-precision factor.
+    fn normal_stage_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
+        self.normal_single.step(&self.basis, g)
     }
 
     /// The block-Jacobi step δ = −(N K_nn⁻¹ Nᵀ + R K_rr⁻¹ Rᵀ) g with both blocks' current
@@ -956,9 +1091,9 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
                 continue;
             }
             if stage == Stage::Normal {
-                // The next full step refactors the normal block at its own surface.
+                // The surface moves: the next full step refactors the normal block at its own.
                 sys.normal_current = false;
-                break sys.normal_step(&g)?;
+                break sys.normal_stage_step(&g)?;
             }
             if *coupled {
                 break sys.coupled_step(&g)?;
@@ -1479,6 +1614,25 @@ mod tests {
     }
 
     #[test]
+    fn by_face_scatters_in_face_order_and_stops_at_the_first_failed_face() {
+        // Over three batches, every face is scattered once, in order.
+        let n = 2 * FACE_BATCH + 17;
+        let mut seen = Vec::new();
+        by_face(n, |f| Some(3 * f + 1), |f, r| seen.push((f, *r))).unwrap();
+        assert_eq!(seen, (0..n).map(|f| (f, 3 * f + 1)).collect::<Vec<_>>());
+        // Faces after the failed one (in its batch and later ones) are not scattered.
+        let bad = FACE_BATCH + 5;
+        let mut last = None;
+        let r = by_face(
+            n,
+            |f| (f != bad && f != bad + 1 && f != n - 1).then_some(f),
+            |f, _| last = Some(f),
+        );
+        assert_eq!(r, Err(bad));
+        assert_eq!(last, Some(bad - 1));
+    }
+
+    #[test]
     fn area_hessian_matches_finite_differences_of_the_gradient() {
         let (t, tp) = test_util::tetrahedron();
         check_hessian("tetrahedron", &t, &tp);
@@ -1586,6 +1740,15 @@ mod tests {
         for (v, (d, e)) in normal.as_slice().iter().zip(&exact_n).enumerate() {
             assert!((*d - *e).length() < 1e-10 * scale, "{d} vs {e}");
             // A normal step moves each free vertex along its own normal only.
+            assert!(d.cross(sys.basis[v][0]).length() < 1e-14 * scale.max(1.0));
+        }
+        // The normal stage's step: the same block from the directional fill (N_iᵀ H_ij N_j
+        // without the 3×3 blocks), factored in single precision.
+        sys.linearise_normal(&mesh, &pos, 1).unwrap();
+        assert!(sys.factor_normal_only(mu).unwrap());
+        let staged = sys.normal_stage_step(&g).unwrap();
+        for (v, (d, e)) in staged.as_slice().iter().zip(&exact_n).enumerate() {
+            assert!((*d - *e).length() < 1e-5 * scale, "{d} vs {e}");
             assert!(d.cross(sys.basis[v][0]).length() < 1e-14 * scale.max(1.0));
         }
         // The block-Jacobi step solves each diagonal block alone (the rest block in single
