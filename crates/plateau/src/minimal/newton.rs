@@ -523,22 +523,6 @@ impl<T: FactorScalar> Block<T> {
         }
     }
 
-    /// The same block (numbering, pattern and symbolic factorisation) with its factor in
-    /// precision `U`, not yet factored. The analysis must be done (not [`Block::new_in_background`]).
-    fn in_precision<U: FactorScalar>(&mut self) -> Result<Block<U>, MinimalError> {
-        let symbolic = self.symbolic.get()?.cloned();
-        Ok(Block {
-            first: self.first.clone(),
-            k: self.k.clone(),
-            offset: self.offset.clone(),
-            n_dofs: self.n_dofs,
-            pattern: self.pattern.clone(),
-            values: vec![0.0; self.values.len()],
-            symbolic: Analysis::Ready(symbolic),
-            factor: None,
-        })
-    }
-
     /// The step δ = −F K⁻¹ Fᵀ g with this block's frame vectors F and last factorisation, zero
     /// on the DOFs of other blocks.
     fn step(
@@ -618,13 +602,6 @@ struct NewtonSystem {
     basis: Vec<[DVec3; 3]>,
     free: Vec<bool>,
     normal: Block<f64>,
-    /// The normal block in single precision, for the normal stage's steps. Solved to a relative
-    /// accuracy of about 6e-8 · cond (cond ≈ 3e3 on the 10k catenoid), such a step is an inexact
-    /// Newton step with forcing term ~1e-4: the next gradient ratio is about 1e-4 r + C r², and
-    /// the stage ends before r falls below ~1e-5, where the second term still dominates. Half
-    /// the memory traffic makes its factorisation about twice as fast. The full steps' chord
-    /// corrections, which must reach the final tolerance, use the double-precision `normal`.
-    normal_single: Block<f32>,
     /// Single precision: it only preconditions (cond ≈ 3e3 on the 10k catenoid, so its solves
     /// are accurate to ~1e-4), and half the memory traffic makes its factorisation and solves
     /// about twice as fast.
@@ -686,13 +663,12 @@ impl NewtonSystem {
             rest_k,
             order.as_deref(),
         );
-        let mut normal = Block::new(
+        let normal = Block::new(
             vertices,
             vec![0; n],
             free.iter().map(|&f| usize::from(f)).collect(),
             order.as_deref(),
         )?;
-        let normal_single = normal.in_precision()?;
         let nnz = pattern.nnz();
         Ok(NewtonSystem {
             stiffness: vec![0.0; nnz],
@@ -700,7 +676,6 @@ impl NewtonSystem {
             basis,
             free,
             normal,
-            normal_single,
             rest,
             rest_current: false,
             normal_current: false,
@@ -752,14 +727,16 @@ impl NewtonSystem {
     }
 
     /// Factors the normal block from [`NewtonSystem::linearise_normal`]'s values at damping
-    /// `mu`, in single precision, for a normal-stage step; `Ok(false)` if it is not positive
-    /// definite.
+    /// `mu`; `Ok(false)` if it is not positive definite.
     fn factor_normal_only(&mut self, mu: f64) -> Result<bool, MinimalError> {
         let (h, l, basis) = (&self.normal_hessian, &self.stiffness, &self.basis);
-        self.normal_single
+        let ok = self
+            .normal
             .factor_with(self.hessian.pattern.symbolic(), |s, i, _, j, _| {
                 h[s] + mu * l[s] * basis[i][0].dot(basis[j][0])
-            })
+            })?;
+        self.normal_current = ok;
+        Ok(ok)
     }
 
     /// Sets the free vertices' frames to (N, T₁, T₂) at `pos`.
@@ -866,16 +843,9 @@ impl NewtonSystem {
         (norm(&n), norm(&r))
     }
 
-    /// The normal Newton step: δ = −N K_nn⁻¹ Nᵀg on the free vertices, zero elsewhere, with the
-    /// normal block's factor of the last full step.
+    /// The normal Newton step: δ = −N K_nn⁻¹ Nᵀg on the free vertices, zero elsewhere.
     fn normal_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
         self.normal.step(&self.basis, g)
-    }
-
-    /// The normal-stage step: the same with [`NewtonSystem::factor_normal_only`]'s
-    /// single-precision factor.
-    fn normal_stage_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
-        self.normal_single.step(&self.basis, g)
     }
 
     /// The block-Jacobi step δ = −(N K_nn⁻¹ Nᵀ + R K_rr⁻¹ Rᵀ) g with both blocks' current
@@ -1091,9 +1061,9 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
                 continue;
             }
             if stage == Stage::Normal {
-                // The surface moves: the next full step refactors the normal block at its own.
+                // The next full step refactors the normal block at its own surface.
                 sys.normal_current = false;
-                break sys.normal_stage_step(&g)?;
+                break sys.normal_step(&g)?;
             }
             if *coupled {
                 break sys.coupled_step(&g)?;
@@ -1740,15 +1710,6 @@ mod tests {
         for (v, (d, e)) in normal.as_slice().iter().zip(&exact_n).enumerate() {
             assert!((*d - *e).length() < 1e-10 * scale, "{d} vs {e}");
             // A normal step moves each free vertex along its own normal only.
-            assert!(d.cross(sys.basis[v][0]).length() < 1e-14 * scale.max(1.0));
-        }
-        // The normal stage's step: the same block from the directional fill (N_iᵀ H_ij N_j
-        // without the 3×3 blocks), factored in single precision.
-        sys.linearise_normal(&mesh, &pos, 1).unwrap();
-        assert!(sys.factor_normal_only(mu).unwrap());
-        let staged = sys.normal_stage_step(&g).unwrap();
-        for (v, (d, e)) in staged.as_slice().iter().zip(&exact_n).enumerate() {
-            assert!((*d - *e).length() < 1e-5 * scale, "{d} vs {e}");
             assert!(d.cross(sys.basis[v][0]).length() < 1e-14 * scale.max(1.0));
         }
         // The block-Jacobi step solves each diagonal block alone (the rest block in single
