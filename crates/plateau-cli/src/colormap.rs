@@ -47,7 +47,17 @@ pub fn viridis(t: f64) -> [f64; 3] {
 
 /// Converts a colour with channels in [0, 1] to 8 bits.
 pub fn to_rgb8(c: [f64; 3]) -> Rgb {
-    c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+    c.map(|v| {
+        // Rounds half up, like `f64::round` on [0, 255] (NaN gives 0), without the library call
+        // `round` is on baseline x86-64; `x - t` is exact there.
+        let x = v.clamp(0.0, 1.0) * 255.0;
+        let t = x as u8;
+        if x - t as f64 >= 0.5 {
+            t + 1
+        } else {
+            t
+        }
+    })
 }
 
 #[cfg(test)]
