@@ -310,29 +310,35 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
 
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create the output directory {}", out.display()))?;
-    for f in &formats {
-        let path = out.join(format!("surface.{}", f.extension()));
-        io::save(
-            &path,
-            Some(*f),
-            mesh,
-            &result.positions,
-            WriteOptions::default(),
-        )
-        .context("cannot write the surface")?;
-    }
-    write_png(
-        &out.join("surface.png"),
-        &surface_png(mesh, &result.positions)?,
-    )?;
-    write_png(&out.join("convergence.png"), &convergence_png(&result)?)?;
-    if a.html || setup.output.html {
-        let tris: Vec<[u32; 3]> = mesh.triangles().iter().map(|t| t.map(|v| v.0)).collect();
-        let page = viewer::viewer_html(&setup.name, result.positions.as_slice(), &tris)
-            .map_err(|e| anyhow::anyhow!("cannot build the viewer page: {e:?}"))?;
-        io::write_atomic(&out.join("viewer.html"), page.as_bytes())
-            .context("cannot write viewer.html")?;
-    }
+    // The files do not depend on each other: render and write the picture and the plot on
+    // their own threads while this one writes the mesh files (and the viewer page). Errors are
+    // reported in this order: mesh files, picture, plot, viewer.
+    let pos = &result.positions;
+    let (meshes, picture, plot, page) = std::thread::scope(|s| {
+        let picture = Task::start(s, || {
+            write_png(&out.join("surface.png"), &surface_png(mesh, pos)?)
+        });
+        let plot = Task::start(s, || {
+            write_png(&out.join("convergence.png"), &convergence_png(&result)?)
+        });
+        let meshes = formats.iter().try_for_each(|f| {
+            let path = out.join(format!("surface.{}", f.extension()));
+            io::save(&path, Some(*f), mesh, pos, WriteOptions::default())
+                .context("cannot write the surface")
+        });
+        let page = (a.html || setup.output.html).then(|| {
+            let tris: Vec<[u32; 3]> = mesh.triangles().iter().map(|t| t.map(|v| v.0)).collect();
+            let page = viewer::viewer_html(&setup.name, pos.as_slice(), &tris)
+                .map_err(|e| anyhow::anyhow!("cannot build the viewer page: {e:?}"))?;
+            io::write_atomic(&out.join("viewer.html"), page.as_bytes())
+                .context("cannot write viewer.html")
+        });
+        (meshes, picture.finish(), plot.finish(), page)
+    });
+    meshes?;
+    picture?;
+    plot?;
+    page.transpose()?;
     let t_output = t0.elapsed().as_secs_f64() - t_setup - t_solve;
 
     let mut report = report(
@@ -365,6 +371,35 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// Work running on a scoped thread, or already done if no thread could be started.
+enum Task<'s, T> {
+    Running(std::thread::ScopedJoinHandle<'s, T>),
+    Done(T),
+}
+
+impl<'s, T: Send + 's> Task<'s, T> {
+    /// Runs `f` on a new thread of `scope`, or here if the thread cannot be started.
+    fn start<F>(scope: &'s std::thread::Scope<'s, '_>, f: F) -> Task<'s, T>
+    where
+        F: FnOnce() -> T + Send + Copy + 's,
+    {
+        match std::thread::Builder::new().spawn_scoped(scope, f) {
+            Ok(handle) => Task::Running(handle),
+            Err(_) => Task::Done(f()),
+        }
+    }
+
+    /// The result, re-raising a panic of the thread.
+    fn finish(self) -> T {
+        match self {
+            Task::Running(handle) => handle
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p)),
+            Task::Done(t) => t,
+        }
+    }
 }
 
 fn write_png(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
