@@ -435,6 +435,9 @@ struct Tri {
     s: [[f64; 2]; 3],
     /// 1 / (twice the signed screen area).
     inv_area2: f64,
+    /// Per barycentric coordinate, 1 / its rate of change along x (infinite if it is constant
+    /// along rows).
+    inv_slope: [f64; 3],
     /// 1 / camera-space depth of the corners.
     inv_z: [f64; 3],
     /// Shading normals at the corners.
@@ -483,7 +486,7 @@ impl Tri {
             // b_k(cx) = beta + sigma · (cx − a_x).
             let beta = r * self.inv_area2;
             let sigma = -(b[1] - a[1]) * self.inv_area2;
-            let at = a[0] + (-COVER_EPS - beta) / sigma;
+            let at = a[0] + (-COVER_EPS - beta) * self.inv_slope[k];
             if sigma > 0.0 {
                 lo = lo.max(floor(at - 0.5) - 1.0);
             } else if sigma < 0.0 {
@@ -507,6 +510,7 @@ struct Segment {
     /// Screen vector from the first end to the second.
     d: [f64; 2],
     len: f64,
+    /// 1 / len², or 0 if the ends project to the same point.
     inv_len2: f64,
     /// 1 / `d`, per axis.
     inv_d: [f64; 2],
@@ -762,9 +766,14 @@ impl Scene<'_> {
             None if side > 0.0 => self.options.front_color,
             None => self.options.back_color,
         };
+        let inv_area2 = 1.0 / area2;
         Some(Tri {
             s,
-            inv_area2: 1.0 / area2,
+            inv_area2,
+            inv_slope: [0, 1, 2].map(|k| {
+                let (a, b) = (s[(k + 1) % 3], s[(k + 2) % 3]);
+                1.0 / (-(b[1] - a[1]) * inv_area2)
+            }),
             inv_z: proj.map(|(z, _)| 1.0 / z),
             corner_n,
             face_n,
@@ -901,7 +910,7 @@ impl Scene<'_> {
             sa,
             d,
             len: len2.sqrt(),
-            inv_len2: 1.0 / len2,
+            inv_len2: if len2 > 0.0 { 1.0 / len2 } else { 0.0 },
             inv_d: d.map(|v| 1.0 / v),
             inv_za: 1.0 / za,
             inv_zb: 1.0 / zb,
@@ -928,12 +937,6 @@ impl Scene<'_> {
     ) {
         let (sa, [dx, dy], len, half) = (seg.sa, seg.d, seg.len, self.half);
         let reach = half + 0.5;
-        // Samples this close have full coverage.
-        let full2 = if reach > 1.0 {
-            (reach - 1.0) * (reach - 1.0)
-        } else {
-            -1.0
-        };
         // The edge shows where z ≤ depth + bias with bias = c + k·z: a fraction of the model size
         // plus the depth a steep (≈70°) face gains over the line's half-width, so edges are not
         // eaten by their own faces. With the inverse depths iz = 1/z of the edge and is of the
@@ -967,31 +970,28 @@ impl Scene<'_> {
             if from > to {
                 continue;
             }
+            let (from, to) = (from as usize, to as usize);
             let base = (y as usize - lo) * self.view_w;
-            for x in from as i64..=to as i64 {
+            let range = base + from..=base + to;
+            // Without branches: a sample the edge does not cover, or where it is hidden, gets
+            // the factor 1, which leaves it unchanged.
+            for (x, (r, &is)) in
+                (from..).zip(remain[range.clone()].iter_mut().zip(&inv_depth[range]))
+            {
                 let cx = x as f64 + 0.5;
-                let t = if len > 0.0 {
-                    (((cx - sa[0]) * dx + ey * dy) * seg.inv_len2).clamp(0.0, 1.0)
+                // The parameter of the nearest point of the segment (0 for a point).
+                let t = (((cx - sa[0]) * dx + ey * dy) * seg.inv_len2).clamp(0.0, 1.0);
+                let (qx, qy) = (sa[0] + t * dx - cx, sa[1] + t * dy - cy);
+                let cov = (reach - (qx * qx + qy * qy).sqrt()).clamp(0.0, 1.0);
+                // 1/z is affine in screen space along the projected segment.
+                let iz = (1.0 - t) * seg.inv_za + t * seg.inv_zb;
+                let is = is as f64;
+                let a = if (1.0 - k) * is <= iz * (1.0 + c * is) {
+                    0.85 * cov
                 } else {
                     0.0
                 };
-                let (qx, qy) = (sa[0] + t * dx - cx, sa[1] + t * dy - cy);
-                let d2 = qx * qx + qy * qy;
-                if d2 >= reach * reach {
-                    continue;
-                }
-                let cov = if d2 <= full2 {
-                    1.0
-                } else {
-                    (reach - d2.sqrt()).clamp(0.0, 1.0)
-                };
-                // 1/z is affine in screen space along the projected segment.
-                let iz = (1.0 - t) * seg.inv_za + t * seg.inv_zb;
-                let i = base + x as usize;
-                let is = inv_depth[i] as f64;
-                if (1.0 - k) * is <= iz * (1.0 + c * is) {
-                    remain[i] = (remain[i] as f64 * (1.0 - 0.85 * cov)) as f32;
-                }
+                *r = (*r as f64 * (1.0 - a)) as f32;
             }
         }
     }
