@@ -820,17 +820,13 @@ impl NewtonSystem {
     }
 
     /// The Newton step δ = −B K⁻¹ Bᵀ g with the whole system's factorisation (Newton's step if
-    /// it is current, a chord step with the same matrix after it).
+    /// it is current, a chord step with the same matrix after it); the block-Jacobi step of the
+    /// two blocks if the whole system has not been factored.
     fn coupled_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
-        let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
-        if let Some(c) = &self.coupled {
-            let mut x = vec![0.0; c.n_dofs];
-            c.gather(&self.basis, g.as_slice(), &mut x);
-            x.iter_mut().for_each(|a| *a = -*a);
-            c.solve_in_place(&mut x)?;
-            c.scatter_add(&self.basis, &x, delta.as_mut_slice());
+        match &self.coupled {
+            Some(c) => c.step(&self.basis, g),
+            None => self.block_step(g),
         }
-        Ok(delta)
     }
 
     /// The 2-norms of the normal and the rest components of a gradient.
