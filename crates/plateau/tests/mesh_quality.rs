@@ -182,3 +182,61 @@ fn delaunay_flips_satisfy_the_criterion_and_keep_the_boundary() {
         0
     );
 }
+
+#[test]
+fn is_delaunay_agrees_with_the_angle_sums() {
+    // A jittered, lifted disk: many edges violate the criterion by amounts spread over several
+    // orders of magnitude, so each tolerance splits them differently.
+    let d = shapes::disk(&shapes::Disk {
+        rings: 6,
+        radius: 1.0,
+    })
+    .unwrap();
+    for amp in [0.0, 0.02, 0.06, 0.12] {
+        let mut pos = d.positions.clone();
+        for v in d.mesh.vertices() {
+            let k = v.idx() as f64;
+            if !d.mesh.is_boundary_vertex(v) {
+                pos[v] += DVec3::new(amp * (2.3 * k).sin(), amp * (1.1 * k).cos(), 0.0);
+            }
+            let q = pos[v];
+            pos[v].z = 0.3 * (q.x * q.x + q.y * q.y);
+        }
+        let sums: Vec<f64> = geometry::edge_opposite_angle_sums(&d.mesh, &pos)
+            .into_iter()
+            .flatten()
+            .collect();
+        let worst = sums.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // Tolerances around the worst excess, on both sides of it, and the exact criterion.
+        let excess = worst - PI;
+        let mut tols = vec![0.0, 1e-12, 1e-3, 0.1];
+        if excess > 0.0 {
+            tols.extend([0.5 * excess, 0.999 * excess, 1.001 * excess]);
+        }
+        for tol in tols {
+            let expected = geometry::non_delaunay_edges(&d.mesh, &pos, tol).is_empty();
+            assert_eq!(
+                geometry::is_delaunay(&d.mesh, &pos, tol),
+                expected,
+                "amplitude {amp}, tolerance {tol}, worst excess {excess}"
+            );
+        }
+        if amp >= 0.06 {
+            assert!(
+                excess > 1e-3,
+                "amplitude {amp}: the test needs violated edges"
+            );
+        }
+    }
+    // After the flips nothing violates the criterion they used.
+    let mut pos = d.positions.clone();
+    for v in d.mesh.vertices() {
+        let k = v.idx() as f64;
+        if !d.mesh.is_boundary_vertex(v) {
+            pos[v] += DVec3::new(0.06 * (2.3 * k).sin(), 0.06 * (1.1 * k).cos(), 0.0);
+        }
+    }
+    assert!(!geometry::is_delaunay(&d.mesh, &pos, 1e-3));
+    let out = geometry::delaunay_flips(&d.mesh, &pos, 1e-3, usize::MAX).unwrap();
+    assert!(geometry::is_delaunay(&out.mesh, &pos, 1e-3));
+}

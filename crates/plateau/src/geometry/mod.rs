@@ -19,7 +19,7 @@ pub mod symmetry;
 
 pub use measures::*;
 pub use quality::{
-    delaunay_flips, edge_opposite_angle_sums, non_delaunay_edges, subdivide_positions,
+    delaunay_flips, edge_opposite_angle_sums, is_delaunay, non_delaunay_edges, subdivide_positions,
     DelaunayFlips,
 };
 

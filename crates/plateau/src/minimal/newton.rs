@@ -1119,7 +1119,7 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
         if damped >= CRAWL_STEPS
             && run.settings.delaunay_flips
             && !run.converged()
-            && !geometry::non_delaunay_edges(mesh, &run.m, FLIP_CHECK_TOLERANCE).is_empty()
+            && !geometry::is_delaunay(mesh, &run.m, FLIP_CHECK_TOLERANCE)
         {
             break Ok(NewtonEnd::NeedsFlip);
         }

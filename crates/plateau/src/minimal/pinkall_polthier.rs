@@ -681,6 +681,10 @@ impl<'a> Run<'a> {
     /// Flips edges of the current surface towards the Delaunay criterion; returns the number of
     /// flips. The positions and conditions stay valid (flips keep the vertices).
     pub(crate) fn flip(&mut self) -> Result<usize, MinimalError> {
+        // Most calls find nothing to flip; this check is cheaper than setting up the flips.
+        if geometry::is_delaunay(&self.mesh, &self.m, FLIP_ANGLE_TOLERANCE) {
+            return Ok(0);
+        }
         let out = geometry::delaunay_flips(&self.mesh, &self.m, FLIP_ANGLE_TOLERANCE, usize::MAX)
             .map_err(|e| MinimalError::Flip(e.to_string()))?;
         if out.flips > 0 {
