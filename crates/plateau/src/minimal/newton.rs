@@ -51,6 +51,7 @@
 //! [`solve_minimal_schedule`] is the coarse-to-fine schedule (solve, refine 1-to-4, solve, …).
 
 use std::ops::ControlFlow;
+use std::sync::Arc;
 use std::time::Instant;
 
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
@@ -321,36 +322,38 @@ struct Block<T: FactorScalar> {
     k: Vec<usize>,
     offset: Vec<usize>,
     n_dofs: usize,
-    pattern: SymbolicSparseColMat<usize>,
+    /// Shared with the thread of [`Block::new_in_background`].
+    pattern: Arc<SymbolicSparseColMat<usize>>,
     values: Vec<f64>,
     symbolic: Analysis,
     factor: Option<Cholesky<T>>,
 }
 
-/// A block's symbolic factorisation: done, or still running on another thread.
-enum Analysis {
-    /// `None` for a block without DOFs.
-    Ready(Option<SymbolicCholesky>),
-    Running(std::thread::JoinHandle<Result<SymbolicCholesky, SolveError>>),
+/// A block's symbolic factorisation, possibly still running on another thread.
+struct Analysis {
+    /// The result once known; `Ok(None)` for a block without DOFs.
+    done: Result<Option<SymbolicCholesky>, SolveError>,
+    running: Option<std::thread::JoinHandle<Result<SymbolicCholesky, SolveError>>>,
 }
 
 impl Analysis {
+    fn ready(symbolic: Option<SymbolicCholesky>) -> Self {
+        Analysis {
+            done: Ok(symbolic),
+            running: None,
+        }
+    }
+
     /// The symbolic factorisation, waiting for it if it is still running (a panic there is
     /// resumed here).
     fn get(&mut self) -> Result<Option<&SymbolicCholesky>, SolveError> {
-        if let Analysis::Running(_) = self {
-            let Analysis::Running(handle) = std::mem::replace(self, Analysis::Ready(None)) else {
-                unreachable!("matched above");
-            };
-            let symbolic = handle
+        if let Some(handle) = self.running.take() {
+            let r = handle
                 .join()
-                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
-            *self = Analysis::Ready(Some(symbolic));
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            self.done = r.map(Some);
         }
-        match self {
-            Analysis::Ready(s) => Ok(s.as_ref()),
-            Analysis::Running(_) => unreachable!("joined above"),
-        }
+        self.done.as_ref().map(Option::as_ref).map_err(Clone::clone)
     }
 }
 
@@ -408,8 +411,8 @@ impl<T: FactorScalar> Block<T> {
     ) -> Result<Self, MinimalError> {
         let mut block = Self::layout(vertices, first, k);
         if let Some(options) = block.analysis_options(order) {
-            block.symbolic = Analysis::Ready(Some(SymbolicCholesky::new(
-                block.pattern.as_ref(),
+            block.symbolic = Analysis::ready(Some(SymbolicCholesky::new(
+                (*block.pattern).as_ref(),
                 &options,
             )?));
         }
@@ -417,7 +420,8 @@ impl<T: FactorScalar> Block<T> {
     }
 
     /// [`Block::new`] with the symbolic factorisation running on its own thread until the first
-    /// factorisation needs it, so that it overlaps with work on the other blocks.
+    /// factorisation needs it, so that it overlaps with work on the other blocks (or done at
+    /// that point if no thread can be started).
     fn new_in_background(
         vertices: SymbolicSparseColMatRef<'_, usize>,
         first: Vec<usize>,
@@ -426,10 +430,18 @@ impl<T: FactorScalar> Block<T> {
     ) -> Self {
         let mut block = Self::layout(vertices, first, k);
         if let Some(options) = block.analysis_options(order) {
-            let pattern = block.pattern.clone();
-            block.symbolic = Analysis::Running(std::thread::spawn(move || {
-                SymbolicCholesky::new(pattern.as_ref(), &options)
-            }));
+            let (pattern, on_thread) = (Arc::clone(&block.pattern), options.clone());
+            let analyse = move || SymbolicCholesky::new((*pattern).as_ref(), &on_thread);
+            block.symbolic = match std::thread::Builder::new().spawn(analyse) {
+                Ok(handle) => Analysis {
+                    done: Ok(None),
+                    running: Some(handle),
+                },
+                Err(_) => Analysis {
+                    done: SymbolicCholesky::new((*block.pattern).as_ref(), &options).map(Some),
+                    running: None,
+                },
+            };
         }
         block
     }
@@ -461,9 +473,9 @@ impl<T: FactorScalar> Block<T> {
             k,
             offset,
             n_dofs,
-            pattern,
+            pattern: Arc::new(pattern),
             values: vec![0.0; nnz],
-            symbolic: Analysis::Ready(None),
+            symbolic: Analysis::ready(None),
             factor: None,
         }
     }
@@ -509,7 +521,7 @@ impl<T: FactorScalar> Block<T> {
             }
         }
         debug_assert_eq!(out, self.values.len());
-        let a = SparseColMatRef::new(self.pattern.as_ref(), &self.values);
+        let a = SparseColMatRef::new((*self.pattern).as_ref(), &self.values);
         let r = match &mut self.factor {
             Some(f) => f.refactor(a),
             None => Cholesky::<T>::factor_in(symbolic, a).map(|f| {
