@@ -182,7 +182,9 @@ def main():
         _, G0 = area_and_gradient(V0, F)
         g0 = np.linalg.norm(G0[free], axis=1).max()
 
-        pl = []
+        # The two programs alternate run by run, so that a change of the machine's speed during
+        # the benchmark hits both alike.
+        pl, ev = [], []
         for k in range(nrep):
             _, err, wall, cpu = run([plateau, "solve", str(d / "problem.toml"), "--out", str(d / "plateau"), "-q"])
             rep = json.loads((d / "plateau" / "report.json").read_text())
@@ -191,12 +193,6 @@ def main():
                            phases=dict(Counter(h["phase"] for h in rep["history"])),
                            converged=rep["converged"]))
             print(f"  plateau {tag} run {k}: {pl[-1]}", file=sys.stderr)
-        Vp, _ = read_obj(d / "plateau" / "surface.obj")
-        ap, Gp = area_and_gradient(Vp, F)
-        rp = np.linalg.norm(Gp[free], axis=1).max() / g0
-
-        ev = []
-        for k in range(nrep):
             dump = d / "evolver-vertices.txt"
             script = d / "evolver.cmd"
             script.write_text(EVOLVER_SCRIPT.format(
@@ -214,6 +210,10 @@ def main():
             ev.append(dict(wall=wall, cpu=cpu, solve=float(mt[4]), area=float(mt[3]), initial_area=float(mt[2]),
                            steps=int(mt[1]), hessian_normal=int(mt[5])))
             print(f"  evolver {tag} run {k}: {ev[-1]}", file=sys.stderr)
+        Vp, _ = read_obj(d / "plateau" / "surface.obj")
+        ap, Gp = area_and_gradient(Vp, F)
+        rp = np.linalg.norm(Gp[free], axis=1).max() / g0
+
         Ve = np.loadtxt(d / "evolver-vertices.txt")
         order = np.argsort(Ve[:, 0])
         Ve = Ve[order, 1:]
@@ -258,17 +258,19 @@ def main():
                          pl_wall=med(pl, "wall"), pl_cpu=med(pl, "cpu"), pl_solve=med(pl, "solve"),
                          ev_wall=med(ev, "wall"), ev_cpu=med(ev, "cpu"), ev_solve=med(ev, "solve"),
                          pl_area=pl[-1]["area"], ev_area=ev[-1]["area"], ap=ap, ae=ae, rp=rp, re=re_,
-                         pl_ratio=pl[-1]["ratio"], cg=cg, full=full))
+                         pl_ratio=pl[-1]["ratio"], cg=cg, full=full,
+                         pairs=[e["solve"] / q["solve"] for q, e in zip(pl, ev)]))
 
     print("| mesh (m×n) | \\|V\\| | runs | plateau solve (wall) | plateau process wall / CPU | plateau steps by phase | "
           "Evolver hessian CPU (`clock`) | Evolver process wall / CPU | Evolver steps | "
-          "ratio Evolver/plateau (process wall) | ratio (process CPU) | ratio (solve) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "ratio Evolver/plateau (process wall) | ratio (process CPU) | ratio (solve) | per-run ratios (solve) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         p = r["pl"][-1]
         print(f"| {r['tag']} | {r['nv']} | {r['reps']} | {r['pl_solve']:.3f} s | {r['pl_wall']:.3f} / {r['pl_cpu']:.3f} s | "
               f"{' + '.join(f'{k} {v}' for k, v in p['phases'].items())} | {r['ev_solve']:.3f} s | {r['ev_wall']:.3f} / {r['ev_cpu']:.3f} s | "
-              f"{r['ev'][-1]['steps']} | {r['ev_wall'] / r['pl_wall']:.2f} | {r['ev_cpu'] / r['pl_cpu']:.2f} | {r['ev_solve'] / r['pl_solve']:.2f} |")
+              f"{r['ev'][-1]['steps']} | {r['ev_wall'] / r['pl_wall']:.2f} | {r['ev_cpu'] / r['pl_cpu']:.2f} | {r['ev_solve'] / r['pl_solve']:.2f} | "
+              f"{', '.join(f'{x:.2f}' for x in r['pairs'])} |")
     print()
     print("| mesh | plateau area (report) | Evolver end area (its print) | Evolver − plateau | "
           "plateau gradient ratio (report / re-measured) | Evolver gradient ratio (re-measured) | "
