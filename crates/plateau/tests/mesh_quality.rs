@@ -214,11 +214,23 @@ fn is_delaunay_agrees_with_the_angle_sums() {
             tols.extend([0.5 * excess, 0.999 * excess, 1.001 * excess]);
         }
         for tol in tols {
-            let expected = geometry::non_delaunay_edges(&d.mesh, &pos, tol).is_empty();
+            // Against the angle sums themselves (the two functions share their shortcut).
+            let expected: Vec<usize> = geometry::edge_opposite_angle_sums(&d.mesh, &pos)
+                .into_iter()
+                .enumerate()
+                .filter(|(_, s)| s.is_some_and(|s| s > PI + tol))
+                .map(|(e, _)| e)
+                .collect();
+            let got: Vec<usize> = geometry::non_delaunay_edges(&d.mesh, &pos, tol)
+                .into_iter()
+                .map(|e| e.idx())
+                .collect();
+            let what = format!("amplitude {amp}, tolerance {tol}, worst excess {excess}");
+            assert_eq!(got, expected, "{what}");
             assert_eq!(
                 geometry::is_delaunay(&d.mesh, &pos, tol),
-                expected,
-                "amplitude {amp}, tolerance {tol}, worst excess {excess}"
+                expected.is_empty(),
+                "{what}"
             );
         }
         if amp >= 0.06 {

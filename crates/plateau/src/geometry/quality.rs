@@ -45,35 +45,41 @@ pub fn non_delaunay_edges(
     pos: &Positions,
     tol: f64,
 ) -> Vec<crate::mesh::EdgeId> {
-    edge_opposite_angle_sums(mesh, pos)
-        .into_iter()
-        .zip(mesh.edges())
-        .filter_map(|(s, e)| s.filter(|&s| s > std::f64::consts::PI + tol).map(|_| e))
+    mesh.edges()
+        .filter(|&e| violates_delaunay(mesh, pos, e, tol))
         .collect()
 }
 
 /// Whether no interior edge's opposite angles sum to more than π + `tol` (radians), i.e.
-/// [`non_delaunay_edges`] is empty, found without its arctangents on the edges that pass: with
-/// $\alpha = \operatorname{atan2}(|c_\alpha|, d_\alpha)$ and β alike (c the cross and d the dot
-/// product of the two edge vectors at the opposite vertex), $\sin(\alpha+\beta)$ has the sign
-/// of $|c_\alpha| d_\beta + d_\alpha |c_\beta|$, so where that is ≥ 0, α + β ≤ π. Only the
-/// other edges need the angles. Rounding can put that sign wrong only within ~1e-15 of α + β = π,
-/// so the shortcut is taken for `tol` ≥ 1e-12 and the angles are compared on every edge below.
+/// [`non_delaunay_edges`] is empty.
 pub fn is_delaunay(mesh: &SurfaceMesh, pos: &Positions, tol: f64) -> bool {
-    let shortcut = tol >= 1e-12;
-    !mesh.edges().any(|e| {
-        let (h, t) = mesh.edge_halfedges(e);
-        let Some(t) = t else { return false };
-        let [a, b] = [mesh.tail(h), mesh.head(h)].map(|v| pos[v]);
-        let [c, d] = [mesh.opposite_vertex(h), mesh.opposite_vertex(t)].map(|v| pos[v]);
-        let (uc, vc, ud, vd) = (a - c, b - c, a - d, b - d);
-        let (sc, dc) = (uc.cross(vc).length(), uc.dot(vc));
-        let (sd, dd) = (ud.cross(vd).length(), ud.dot(vd));
-        if shortcut && sc * dd + dc * sd >= 0.0 {
-            return false;
-        }
-        sc.atan2(dc) + sd.atan2(dd) > std::f64::consts::PI + tol
-    })
+    !mesh.edges().any(|e| violates_delaunay(mesh, pos, e, tol))
+}
+
+/// Whether the interior edge e has opposite angles α + β > π + `tol`, found without the
+/// arctangents on most edges: with $\alpha = \operatorname{atan2}(|c_\alpha|, d_\alpha)$ and β
+/// alike (c the cross and d the dot product of the two edge vectors at the opposite vertex, as in
+/// [`edge_opposite_angle_sums`]), $\sin(\alpha+\beta)$ has the sign of
+/// $|c_\alpha| d_\beta + d_\alpha |c_\beta|$, so where that is ≥ 0, α + β ≤ π. Only the other
+/// edges need the angles. Rounding can put that sign wrong only within ~1e-15 of α + β = π, so
+/// the shortcut is taken for `tol` ≥ 1e-12 and the angles are compared on every edge below.
+fn violates_delaunay(
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+    e: crate::mesh::EdgeId,
+    tol: f64,
+) -> bool {
+    let (h, t) = mesh.edge_halfedges(e);
+    let Some(t) = t else { return false };
+    let [a, b] = [mesh.tail(h), mesh.head(h)].map(|v| pos[v]);
+    let [c, d] = [mesh.opposite_vertex(h), mesh.opposite_vertex(t)].map(|v| pos[v]);
+    let (uc, vc, ud, vd) = (a - c, b - c, a - d, b - d);
+    let (sc, dc) = (uc.cross(vc).length(), uc.dot(vc));
+    let (sd, dd) = (ud.cross(vd).length(), ud.dot(vd));
+    if tol >= 1e-12 && sc * dd + dc * sd >= 0.0 {
+        return false;
+    }
+    sc.atan2(dc) + sd.atan2(dd) > std::f64::consts::PI + tol
 }
 
 /// The outcome of [`delaunay_flips`].
