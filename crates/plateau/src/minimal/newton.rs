@@ -488,19 +488,22 @@ impl<T: FactorScalar> Block<T> {
         op: Operator<'_>,
         basis: &[[DVec3; 3]],
     ) -> Result<bool, MinimalError> {
-        // Entry (i, a; j, b): frame vector a of i against block (i, j) applied to vector b of j.
-        self.factor_with(vertices, |s, i, a, j, b| {
-            basis[i][a].dot(op.block(s) * basis[j][b])
+        // Entry (i, a; j, b): frame vector a of i against block (i, j) applied to vector b of j,
+        // the block and its product computed once per slot and column.
+        self.factor_with(vertices, |s, j, b| {
+            let column = op.block(s) * basis[j][b];
+            move |i: usize, a: usize| basis[i][a].dot(column)
         })
     }
 
-    /// Assembles the block from `entry(slot, i, a, j, b)`, the matrix entry between frame vector
-    /// a of vertex i and frame vector b of vertex j (slot: the pattern position of (i, j)), and
-    /// factors it; `Ok(false)` if it is not positive definite.
-    fn factor_with(
+    /// Assembles the block from `column(slot, j, b)(i, a)`, the matrix entry between frame
+    /// vector a of vertex i and frame vector b of vertex j (slot: the pattern position of (i, j);
+    /// `column` is called once per slot and frame vector b, its result for every a), and factors
+    /// it; `Ok(false)` if it is not positive definite.
+    fn factor_with<E: Fn(usize, usize) -> f64>(
         &mut self,
         vertices: SymbolicSparseColMatRef<'_, usize>,
-        entry: impl Fn(usize, usize, usize, usize, usize) -> f64,
+        column: impl Fn(usize, usize, usize) -> E,
     ) -> Result<bool, MinimalError> {
         let Some(symbolic) = self.symbolic.get()? else {
             return Ok(true);
@@ -513,8 +516,9 @@ impl<T: FactorScalar> Block<T> {
                         continue;
                     }
                     let first = if i == j { b } else { 0 };
+                    let entry = column(s, j, self.first[j] + b);
                     for a in first..self.k[i] {
-                        self.values[out] = entry(s, i, self.first[i] + a, j, self.first[j] + b);
+                        self.values[out] = entry(i, self.first[i] + a);
                         out += 1;
                     }
                 }
@@ -744,8 +748,8 @@ impl NewtonSystem {
         let (h, l, basis) = (&self.normal_hessian, &self.stiffness, &self.basis);
         let ok = self
             .normal
-            .factor_with(self.hessian.pattern.symbolic(), |s, i, _, j, _| {
-                h[s] + mu * l[s] * basis[i][0].dot(basis[j][0])
+            .factor_with(self.hessian.pattern.symbolic(), |s, j, _| {
+                move |i: usize, _| h[s] + mu * l[s] * basis[i][0].dot(basis[j][0])
             })?;
         self.normal_current = ok;
         Ok(ok)
