@@ -545,6 +545,34 @@ fn enneper_helicoid_and_skew_quadrilateral_converge_with_delaunay_flips() {
 }
 
 #[test]
+fn converged_surfaces_have_no_sliver_on_a_non_delaunay_connectivity() {
+    // The helicoid example on a 40 × 4 grid: Newton converges quadratically onto a surface with
+    // a triangle of smallest angle 0.07° (a vertex pressed onto the opposite edge) on a
+    // non-Delaunay connectivity, without the crawl that would flip it. Such a critical point is
+    // not accepted: the solver flips and solves on, and ends on shape-regular triangles.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems");
+    let src = std::fs::read_to_string(dir.join("helicoid.toml")).unwrap();
+    let src = src.replace("ns = 8, nt = 32", "ns = 4, nt = 40");
+    assert!(src.contains("ns = 4, nt = 40"));
+    let problem = plateau::problem::Problem::from_toml_str(&src).unwrap();
+    let s = problem.initial_surface(&dir).unwrap();
+    let p = minimal_problem(&s);
+    let r = solve_minimal(&p, &MinimalSettings::default()).unwrap();
+    assert!(r.converged && r.gradient_ratio <= 1e-10, "{:?}", r.stop);
+    let angle = geometry::min_angle(&r.mesh, &r.positions).unwrap();
+    let delaunay = geometry::is_delaunay(&r.mesh, &r.positions, 1e-3);
+    assert!(
+        angle >= 5f64.to_radians() || delaunay,
+        "smallest angle {:.4}° on a non-Delaunay mesh",
+        angle.to_degrees()
+    );
+    assert!(angle > 5f64.to_radians(), "{}°", angle.to_degrees());
+    // Flips keep the vertices and the area only falls.
+    assert_eq!(r.mesh.n_vertices(), p.mesh.n_vertices());
+    assert!(r.area_increases.is_empty(), "{:?}", r.area_increases);
+}
+
+#[test]
 fn enneper_area_converges_to_the_smooth_disk_area_at_second_order() {
     // Enneper's surface over |w| < R has area π (R² + R⁴ + R⁶/3): the metric of the Enneper map
     // is (1 + |w|²)² |dw|², and ∫₀^R (1 + r²)² 2π r dr = π (R² + R⁴ + R⁶/3).

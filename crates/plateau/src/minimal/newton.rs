@@ -39,7 +39,8 @@
 //! ([`delaunay_flips`](crate::geometry::delaunay_flips)) both reach 1e-11 in under 30
 //! iterations (`benches/results/2026-12-14-minimal.md`). So [`solve_minimal`] flips before
 //! Newton, whenever Newton crawls (three damped or regularised steps in a row) on a mesh with an
-//! edge whose opposite angles exceed π by 1e-3, and when Newton's line search fails; each flip
+//! edge whose opposite angles exceed π by 1e-3, when Newton's line search fails, and when Newton
+//! has converged onto a sliver (an angle below 5°) on such a mesh (`has_sliver`); each flip
 //! keeps the vertices, so positions and conditions stay valid.
 //!
 //! **Damping and line search.** Near a discrete minimal surface the tangential directions make
@@ -1401,6 +1402,7 @@ fn solve_level<'a>(
     }
     let mut stop = None;
     let mut coupled = false;
+    let mut sliver_rounds = 0;
     if settings.newton {
         for _ in 0..=MAX_FLIP_ROUNDS {
             // Flip before Newton: Newton converges quadratically on a Delaunay mesh, while on a
@@ -1411,6 +1413,18 @@ fn solve_level<'a>(
             match newton_phase(&mut run, &mut coupled)? {
                 NewtonEnd::NeedsFlip => continue,
                 NewtonEnd::Done(s) => stop = s,
+            }
+            // Converged onto a sliver on a non-Delaunay connectivity: flip and solve on.
+            if settings.delaunay_flips
+                && run.converged()
+                && sliver_rounds < MAX_SLIVER_ROUNDS
+                && run.iterations() < settings.max_iterations
+                && has_sliver(&run.mesh, &run.m)
+            {
+                sliver_rounds += 1;
+                if run.flip()? > 0 {
+                    continue;
+                }
             }
             if !run.running() || !settings.delaunay_flips {
                 break;
@@ -1541,6 +1555,24 @@ pub fn refine_midpoints(
 /// Rounds of (Pinkall–Polthier, flips, Newton) before [`solve_minimal`] gives up on a
 /// connectivity that keeps changing.
 const MAX_FLIP_ROUNDS: usize = 100;
+
+/// A triangle angle below this (radians, 5°) on a surface whose connectivity is not Delaunay is
+/// a *sliver* (see [`has_sliver`]).
+const SLIVER_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// Flip-and-resolve rounds per level after converging onto a sliver (see [`solve_minimal`]).
+const MAX_SLIVER_ROUNDS: usize = 3;
+
+/// Whether a critical point is one the minimisation should not stop at: a triangle with an angle
+/// below [`SLIVER_ANGLE`] on a connectivity that is not Delaunay (an edge whose opposite angles
+/// exceed π by [`FLIP_CHECK_TOLERANCE`]). Newton can converge quadratically onto such a surface —
+/// a vertex pressed onto the opposite edge of a triangle, whose area is then almost zero — without
+/// crawling first, so the crawl check never flips it. Measured on 21 helicoid meshes refined
+/// twice (`levels = 2`), four "converged" with smallest angles 3.7°, 2.4°, 2.0° and 0.0002°.
+fn has_sliver(mesh: &SurfaceMesh, pos: &Positions) -> bool {
+    geometry::min_angle(mesh, pos).is_some_and(|a| a < SLIVER_ANGLE)
+        && !geometry::is_delaunay(mesh, pos, FLIP_CHECK_TOLERANCE)
+}
 
 #[cfg(test)]
 mod tests {
