@@ -3,7 +3,7 @@
 use std::path::Path;
 
 mod common;
-use common::{ok, plateau};
+use common::{ok, ok_stderr, plateau};
 
 fn info(path: &Path) -> serde_json::Value {
     serde_json::from_str(&ok(&["info", path.to_str().unwrap(), "--json"])).unwrap()
@@ -601,4 +601,74 @@ fn index_of_a_flat_disk_is_zero_with_the_dirichlet_spectrum_of_the_disk() {
     );
     assert!((lowest[1] - 14.682).abs() < 0.05 * 14.682, "{lowest:?}");
     assert_eq!(r["free_vertices"], 91);
+}
+
+#[test]
+fn solve_warns_about_a_near_degenerate_triangle_in_its_result() {
+    // A planar unit square on a 2 × 2 grid with the centre vertex pushed to (0.5, 1e-3), next
+    // to the bottom edge: already a minimal surface (planar, boundary fixed), so the result keeps
+    // the triangle (0, 0), (0.5, 0), (0.5, 1e-3), whose angle at the origin is atan(1e-3 / 0.5)
+    // ≈ 0.1146°, and the summary says so.
+    let dir = tempfile::tempdir().unwrap();
+    let mut obj = String::new();
+    for j in 0..3 {
+        for i in 0..3 {
+            let (x, y) = if (i, j) == (1, 1) {
+                (0.5, 1e-3)
+            } else {
+                (0.5 * i as f64, 0.5 * j as f64)
+            };
+            obj += &format!("v {x} {y} 0\n");
+        }
+    }
+    // Vertex (i, j) is 3j + i + 1; every cell split along its diagonal (i, j)–(i+1, j+1).
+    for j in 0..2 {
+        for i in 0..2 {
+            let v = |a: usize, b: usize| 3 * b + a + 1;
+            let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
+            obj += &format!("f {a} {b} {c}\nf {a} {c} {d}\n");
+        }
+    }
+    std::fs::write(dir.path().join("square.obj"), obj).unwrap();
+    let problem = dir.path().join("square.toml");
+    std::fs::write(
+        &problem,
+        "name = \"square\"\n[surface]\nmesh = \"square.obj\"\n[[boundary]]\n\
+         curve = { type = \"polyline\", points = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], \
+         closed = true }\ncondition = \"fixed\"\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let err = ok_stderr(&[
+        "solve",
+        problem.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let warning = err
+        .lines()
+        .find(|l| l.starts_with("warning: the smallest triangle angle is"))
+        .unwrap_or_else(|| panic!("no warning in {err}"));
+    let degrees: f64 = warning
+        .trim_start_matches("warning: the smallest triangle angle is ")
+        .split('°')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let expected = (1e-3f64 / 0.5).atan().to_degrees();
+    assert!(
+        (degrees - expected).abs() < 1e-4,
+        "{warning}, expected {expected:.4}°"
+    );
+    // The default problem's surface has no such triangle.
+    let err = ok_stderr(&[
+        "solve",
+        "--out",
+        dir.path().join("default").to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("converged") && !err.contains("warning"),
+        "{err}"
+    );
 }

@@ -46,6 +46,9 @@ struct Setup {
     reference_area: Option<(f64, &'static str)>,
 }
 
+/// A final triangle angle below this (radians, 1°) is reported as a warning after the summary.
+const NEAR_DEGENERATE_ANGLE: f64 = std::f64::consts::PI / 180.0;
+
 /// Reads (or, without a file, builds the default) problem and its initial surface.
 fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
     let (problem, base, file) = match &a.problem {
@@ -656,6 +659,15 @@ impl Logger {
         );
         if !r.converged {
             eprintln!("continue with: plateau solve … --resume {}", out.display());
+        }
+        if let Some(angle) = geometry::min_angle(&r.mesh, &r.positions) {
+            if angle < NEAR_DEGENERATE_ANGLE {
+                eprintln!(
+                    "warning: the smallest triangle angle is {:.4}°: the surface has a \
+                     near-degenerate triangle",
+                    angle.to_degrees()
+                );
+            }
         }
     }
 }
