@@ -1560,15 +1560,16 @@ const MAX_FLIP_ROUNDS: usize = 100;
 /// a *sliver* (see [`has_sliver`]).
 const SLIVER_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
-/// Flip-and-resolve rounds per level after converging onto a sliver (see [`solve_minimal`]).
+/// Flip-and-solve-on rounds per level after converging onto a sliver (see [`has_sliver`]).
 const MAX_SLIVER_ROUNDS: usize = 3;
 
 /// Whether a critical point is one the minimisation should not stop at: a triangle with an angle
 /// below [`SLIVER_ANGLE`] on a connectivity that is not Delaunay (an edge whose opposite angles
 /// exceed π by [`FLIP_CHECK_TOLERANCE`]). Newton can converge quadratically onto such a surface —
 /// a vertex pressed onto the opposite edge of a triangle, whose area is then almost zero — without
-/// crawling first, so the crawl check never flips it. Measured on 21 helicoid meshes refined
-/// twice (`levels = 2`), four "converged" with smallest angles 3.7°, 2.4°, 2.0° and 0.0002°.
+/// crawling first, so the crawl check never flips it: without this check, 5 of 49 flip-heavy runs
+/// (helicoids and Enneper disks refined twice, `benches/results/2026-12-20-flip-heavy.md`)
+/// "converged" with smallest angles from 3.7° down to 0.0002°, at higher areas than after it.
 fn has_sliver(mesh: &SurfaceMesh, pos: &Positions) -> bool {
     geometry::min_angle(mesh, pos).is_some_and(|a| a < SLIVER_ANGLE)
         && !geometry::is_delaunay(mesh, pos, FLIP_CHECK_TOLERANCE)
