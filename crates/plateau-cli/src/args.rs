@@ -449,7 +449,7 @@ pub struct HarmonicArgs {
 pub enum BoundaryKind {
     /// The unit circle, by arc length.
     Circle,
-    /// The unit square \[0,1\]², a quarter of the boundary length per side.
+    /// The unit square with corners (0, 0) and (1, 1), a quarter of the boundary length per side.
     Square,
 }
 
