@@ -15,6 +15,9 @@ Usage:
   --set refined  the same refined once (levels = 1)                              (~20 s)
   --set all      (default) 21 helicoids and 17 Enneper disks refined twice,
                  plus the examples and Enneper at levels = 3                     (~2 min)
+  --set scan     42 Enneper disks (R 0.6..0.95 x rings 5..10) and 120 helicoids (odd nt 13..41
+                 x ns 4..11), refined once; on 2026-12-20 two of them (h-39-4-l1, h-41-4-l1)
+                 ended in an error: Newton's system indefinite at every damping   (~1 min)
   --plateau      a binary, optionally with environment variables for its runs; repeat to compare
                  (default: target/release/plateau, built if missing).
   --out          also write the per-run lines there (tab-separated).
@@ -52,6 +55,18 @@ def enneper(radius, rings, levels):
 
 
 def problems(which):
+    if which == "scan":
+        out = [
+            (f"enn-{r}-{rings}-l1", enneper(r, rings, 1))
+            for r in ("0.6", "0.65", "0.7", "0.75", "0.85", "0.9", "0.95")
+            for rings in range(5, 11)
+        ]
+        out += [
+            (f"h-{nt}-{ns}-l1", helicoid(nt, ns, 1))
+            for nt in range(13, 42, 2)
+            for ns in range(4, 12)
+        ]
+        return out
     small = [(f"h-{nt}-{ns}", nt, ns) for nt in range(12, 41, 2) for ns in range(4, 11)]
     if which == "small":
         return [(name, helicoid(nt, ns, 0)) for name, nt, ns in small]
@@ -99,7 +114,7 @@ def run(binary, env, problem, work):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--set", default="all", choices=["small", "refined", "all"])
+    ap.add_argument("--set", default="all", choices=["small", "refined", "all", "scan"])
     ap.add_argument("--plateau", action="append", default=[])
     ap.add_argument("--out")
     a = ap.parse_args()
