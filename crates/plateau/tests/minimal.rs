@@ -536,9 +536,9 @@ fn enneper_helicoid_and_skew_quadrilateral_converge_with_delaunay_flips() {
                     "{name}: smallest angle {angle}"
                 );
             }
-            // A collapsing triangle ends the run, as a degenerate face or as a Hessian (∝ 1/area)
-            // that no damping makes positive definite.
-            Err(MinimalError::Degenerate { .. } | MinimalError::Indefinite { .. }) => {}
+            // A collapsing triangle ends the run as a degenerate face (or, above, as a Hessian
+            // ∝ 1/area that no damping makes positive definite: `StopReason::Indefinite`).
+            Err(MinimalError::Degenerate { .. }) => {}
             Err(e) => panic!("{name}: {e}"),
         }
     }
@@ -569,6 +569,66 @@ fn converged_surfaces_have_no_sliver_on_a_non_delaunay_connectivity() {
     assert!(angle > 5f64.to_radians(), "{}°", angle.to_degrees());
     // Flips keep the vertices and the area only falls.
     assert_eq!(r.mesh.n_vertices(), p.mesh.n_vertices());
+    assert!(r.area_increases.is_empty(), "{:?}", r.area_increases);
+}
+
+#[test]
+fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
+    // The helicoid example on a 39 × 4 grid, refined once: on the fine level a triangle
+    // collapses against a fixed boundary edge (smallest angle ~1e-8°, on a Delaunay mesh, so no
+    // flip removes it) and no damping makes the Newton system positive definite. That is not an
+    // error that loses the run: the result is not converged, says why, and holds the last
+    // surface, whose gradient ratio it reports.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems");
+    let src = std::fs::read_to_string(dir.join("helicoid.toml")).unwrap();
+    let src = src.replace("ns = 8, nt = 32", "ns = 4, nt = 39");
+    assert!(src.contains("ns = 4, nt = 39"));
+    let problem = plateau::problem::Problem::from_toml_str(&src).unwrap();
+    let s = problem.initial_surface(&dir).unwrap();
+    let settings = MinimalSettings {
+        max_iterations: problem.solver.max_iterations,
+        tolerance: problem.solver.tolerance,
+        refinement_levels: 1,
+        ..Default::default()
+    };
+    let mut surface = s.clone();
+    let r = minimal::solve_minimal_schedule(
+        &minimal_problem(&s),
+        &settings,
+        |level, r| {
+            surface.mesh = r.mesh.clone();
+            surface = problem
+                .refine_surface(&surface, &r.positions)
+                .map_err(|e| MinimalError::Refine {
+                    level,
+                    reason: e.to_string(),
+                })?;
+            Ok(minimal_problem(&surface))
+        },
+        |_, _, _| std::ops::ControlFlow::Continue(()),
+    )
+    .expect("an indefinite Newton system is a stop reason, not an error");
+    assert_eq!(r.levels.len(), 2);
+    if r.converged {
+        return; // a change of the solver's path avoided the collapse: nothing left to check
+    }
+    assert_eq!(r.stop, StopReason::Indefinite);
+    assert!(!r.levels[1].converged);
+    // The surface is the last iterate: its own gradient gives the reported ratio.
+    let g = geometry::area_gradient(&r.mesh, &r.positions);
+    let gn = minimal::free_gradient_norm(&r.conditions, &g);
+    assert!(
+        (gn - r.final_gradient_norm).abs() <= 1e-12 * gn.max(1e-300),
+        "{gn} vs {}",
+        r.final_gradient_norm
+    );
+    assert!(r.gradient_ratio > 1e-10);
+    let angle = geometry::min_angle(&r.mesh, &r.positions).unwrap();
+    assert!(
+        angle < 1e-3f64.to_radians(),
+        "smallest angle {}°",
+        angle.to_degrees()
+    );
     assert!(r.area_increases.is_empty(), "{:?}", r.area_increases);
 }
 

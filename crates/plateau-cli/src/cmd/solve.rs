@@ -639,6 +639,9 @@ impl Logger {
                     "the line search found no further decrease"
                 }
                 minimal::StopReason::Interrupted => "interrupted",
+                minimal::StopReason::Indefinite => {
+                    "Newton's system stayed indefinite at every damping: a triangle has collapsed"
+                }
                 _ => "the solver stopped",
             };
             format!(
@@ -657,15 +660,21 @@ impl Logger {
             r.gradient_ratio,
             out.display()
         );
-        if !r.converged {
+        // Resuming an indefinite system would end the same way.
+        if !r.converged && r.stop != minimal::StopReason::Indefinite {
             eprintln!("continue with: plateau solve … --resume {}", out.display());
         }
         if let Some(angle) = geometry::min_angle(&r.mesh, &r.positions) {
             if angle < NEAR_DEGENERATE_ANGLE {
+                let degrees = angle.to_degrees();
+                let shown = if degrees >= 1e-3 {
+                    format!("{degrees:.4}")
+                } else {
+                    format!("{degrees:.1e}")
+                };
                 eprintln!(
-                    "warning: the smallest triangle angle is {:.4}°: the surface has a \
-                     near-degenerate triangle",
-                    angle.to_degrees()
+                    "warning: the smallest triangle angle is {shown}°: the surface has a \
+                     near-degenerate triangle"
                 );
             }
         }

@@ -1324,9 +1324,11 @@ const FLIP_CHECK_TOLERANCE: f64 = 1e-3;
 /// record names its phase. A run that does not converge returns `converged: false` and the
 /// achieved ratio; it is not an error.
 ///
+/// A level on which no damping makes the Newton system positive definite ends there with
+/// [`StopReason::Indefinite`], not converged, and the result holds its last surface.
+///
 /// # Errors
-/// As [`pinkall_polthier`](super::pinkall_polthier()), and [`MinimalError::Indefinite`] if the
-/// damped Newton system cannot be made positive definite.
+/// As [`pinkall_polthier`](super::pinkall_polthier()).
 pub fn solve_minimal(
     problem: &MinimalProblem,
     settings: &MinimalSettings,
@@ -1410,7 +1412,17 @@ fn solve_level<'a>(
             if settings.delaunay_flips && run.running() {
                 run.flip()?;
             }
-            match newton_phase(&mut run, &mut coupled)? {
+            // No damping makes the Newton system positive definite (a triangle has collapsed,
+            // typically against the boundary, where no flip helps): the level ends there, not
+            // converged, with its last surface.
+            let end = match newton_phase(&mut run, &mut coupled) {
+                Err(MinimalError::Indefinite { .. }) => {
+                    stop = Some(StopReason::Indefinite);
+                    break;
+                }
+                end => end?,
+            };
+            match end {
                 NewtonEnd::NeedsFlip => continue,
                 NewtonEnd::Done(s) => stop = s,
             }

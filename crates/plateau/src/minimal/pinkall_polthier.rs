@@ -377,6 +377,10 @@ pub enum StopReason {
     LineSearchFailed,
     /// The observer asked to stop (e.g. on Ctrl-C).
     Interrupted,
+    /// No damping up to 1e8 made Newton's system positive definite, typically because a
+    /// triangle has collapsed (against the boundary, where no edge flip can remove it); the
+    /// result holds the last surface.
+    Indefinite,
 }
 
 /// The outcome of a minimal-surface computation.

@@ -415,6 +415,14 @@ pub fn solve_d_quarter(
         });
         iterations += done;
         let (current, threshold) = match outcome {
+            // The solve may give up on the shrinking edge before the observer sees it short.
+            Ok(r)
+                if r.stop == StopReason::Indefinite
+                    && shortest_side_edge(&sides, &r.positions)
+                        .is_some_and(|(q, _, _)| q < FAILED_CONTRACTION_RATIO) =>
+            {
+                (r.positions, FAILED_CONTRACTION_RATIO)
+            }
             Ok(r) => {
                 let short = shortest_side_edge(&sides, &r.positions)
                     .is_some_and(|(q, _, _)| q < CONTRACTION_RATIO);
@@ -438,18 +446,15 @@ pub fn solve_d_quarter(
                 }
                 (r.positions, CONTRACTION_RATIO)
             }
-            // The solve may give up on the shrinking edge before the observer sees it short.
-            Err(e @ (MinimalError::Indefinite { .. } | MinimalError::Degenerate { .. })) => {
-                match last {
-                    Some(x)
-                        if shortest_side_edge(&sides, &x)
-                            .is_some_and(|(q, _, _)| q < FAILED_CONTRACTION_RATIO) =>
-                    {
-                        (x, FAILED_CONTRACTION_RATIO)
-                    }
-                    _ => return Err(e.into()),
+            Err(e @ MinimalError::Degenerate { .. }) => match last {
+                Some(x)
+                    if shortest_side_edge(&sides, &x)
+                        .is_some_and(|(q, _, _)| q < FAILED_CONTRACTION_RATIO) =>
+                {
+                    (x, FAILED_CONTRACTION_RATIO)
                 }
-            }
+                _ => return Err(e.into()),
+            },
             Err(e) => return Err(e.into()),
         };
         problem = MinimalProblem::new(problem.mesh, current, problem.conditions)?;
