@@ -478,6 +478,46 @@ fn minimal_problem(s: &plateau::problem::InitialSurface) -> MinimalProblem {
     MinimalProblem::new(s.mesh.clone(), s.positions.clone(), s.conditions.clone()).unwrap()
 }
 
+/// The helicoid example (`examples/problems/helicoid.toml`) on an `nt × ns` grid.
+fn helicoid_example_on_grid(
+    nt: usize,
+    ns: usize,
+) -> (plateau::problem::Problem, plateau::problem::InitialSurface) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems");
+    let src = std::fs::read_to_string(dir.join("helicoid.toml")).unwrap();
+    let grid = format!("ns = {ns}, nt = {nt}");
+    let src = src.replace("ns = 8, nt = 32", &grid);
+    assert!(src.contains(&grid), "helicoid.toml changed");
+    let problem = plateau::problem::Problem::from_toml_str(&src).unwrap();
+    let s = problem.initial_surface(&dir).unwrap();
+    (problem, s)
+}
+
+/// The coarse-to-fine schedule as `plateau solve` runs it: each refinement places the new
+/// boundary vertices on the problem's true curves.
+fn solve_on_curves(
+    problem: &plateau::problem::Problem,
+    s: &plateau::problem::InitialSurface,
+    settings: &MinimalSettings,
+) -> Result<plateau::minimal::MinimalResult, MinimalError> {
+    let mut surface = s.clone();
+    minimal::solve_minimal_schedule(
+        &minimal_problem(s),
+        settings,
+        |level, r| {
+            surface.mesh = r.mesh.clone();
+            surface = problem
+                .refine_surface(&surface, &r.positions)
+                .map_err(|e| MinimalError::Refine {
+                    level,
+                    reason: e.to_string(),
+                })?;
+            Ok(minimal_problem(&surface))
+        },
+        |_, _, _| std::ops::ControlFlow::Continue(()),
+    )
+}
+
 #[test]
 fn enneper_helicoid_and_skew_quadrilateral_converge_with_delaunay_flips() {
     for name in ["enneper", "helicoid", "skew-quadrilateral"] {
@@ -550,12 +590,7 @@ fn converged_surfaces_have_no_sliver_on_a_non_delaunay_connectivity() {
     // a triangle of smallest angle 0.07° (a vertex pressed onto the opposite edge) on a
     // non-Delaunay connectivity, without the crawl that would flip it. Such a critical point is
     // not accepted: the solver flips and solves on, and ends on shape-regular triangles.
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems");
-    let src = std::fs::read_to_string(dir.join("helicoid.toml")).unwrap();
-    let src = src.replace("ns = 8, nt = 32", "ns = 4, nt = 40");
-    assert!(src.contains("ns = 4, nt = 40"));
-    let problem = plateau::problem::Problem::from_toml_str(&src).unwrap();
-    let s = problem.initial_surface(&dir).unwrap();
+    let (_, s) = helicoid_example_on_grid(40, 4);
     let p = minimal_problem(&s);
     let r = solve_minimal(&p, &MinimalSettings::default()).unwrap();
     assert!(r.converged && r.gradient_ratio <= 1e-10, "{:?}", r.stop);
@@ -579,35 +614,15 @@ fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
     // flip removes it) and no damping makes the Newton system positive definite. That is not an
     // error that loses the run: the result is not converged, says why, and holds the last
     // surface, whose gradient ratio it reports.
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems");
-    let src = std::fs::read_to_string(dir.join("helicoid.toml")).unwrap();
-    let src = src.replace("ns = 8, nt = 32", "ns = 4, nt = 39");
-    assert!(src.contains("ns = 4, nt = 39"));
-    let problem = plateau::problem::Problem::from_toml_str(&src).unwrap();
-    let s = problem.initial_surface(&dir).unwrap();
+    let (problem, s) = helicoid_example_on_grid(39, 4);
     let settings = MinimalSettings {
         max_iterations: problem.solver.max_iterations,
         tolerance: problem.solver.tolerance,
         refinement_levels: 1,
         ..Default::default()
     };
-    let mut surface = s.clone();
-    let r = minimal::solve_minimal_schedule(
-        &minimal_problem(&s),
-        &settings,
-        |level, r| {
-            surface.mesh = r.mesh.clone();
-            surface = problem
-                .refine_surface(&surface, &r.positions)
-                .map_err(|e| MinimalError::Refine {
-                    level,
-                    reason: e.to_string(),
-                })?;
-            Ok(minimal_problem(&surface))
-        },
-        |_, _, _| std::ops::ControlFlow::Continue(()),
-    )
-    .expect("an indefinite Newton system is a stop reason, not an error");
+    let r = solve_on_curves(&problem, &s, &settings)
+        .expect("an indefinite Newton system is a stop reason, not an error");
     assert_eq!(r.levels.len(), 2);
     if r.converged {
         return; // a change of the solver's path avoided the collapse: nothing left to check
@@ -639,28 +654,11 @@ fn enneper_area_converges_to_the_smooth_disk_area_at_second_order() {
     let r0: f64 = 0.8;
     let exact = PI * (r0.powi(2) + r0.powi(4) + r0.powi(6) / 3.0);
     let (problem, s) = example_problem("enneper");
-    let p = minimal_problem(&s);
     let settings = MinimalSettings {
         refinement_levels: 2,
         ..Default::default()
     };
-    let mut surface = s.clone();
-    let r = minimal::solve_minimal_schedule(
-        &p,
-        &settings,
-        |level, r| {
-            surface.mesh = r.mesh.clone();
-            surface = problem
-                .refine_surface(&surface, &r.positions)
-                .map_err(|e| MinimalError::Refine {
-                    level,
-                    reason: e.to_string(),
-                })?;
-            Ok(minimal_problem(&surface))
-        },
-        |_, _, _| std::ops::ControlFlow::Continue(()),
-    )
-    .unwrap();
+    let r = solve_on_curves(&problem, &s, &settings).unwrap();
     assert!(r.converged, "ratio {:e}", r.gradient_ratio);
     assert_eq!(r.levels.len(), 3);
     let errors: Vec<f64> = r.levels.iter().map(|l| exact - l.area).collect();
@@ -705,23 +703,7 @@ fn catenoid_schedule_refines_onto_the_circles_and_converges_at_second_order() {
         refinement_levels: 2,
         ..Default::default()
     };
-    let mut surface = s.clone();
-    let r = minimal::solve_minimal_schedule(
-        &minimal_problem(&s),
-        &settings,
-        |level, r| {
-            surface.mesh = r.mesh.clone();
-            surface = problem
-                .refine_surface(&surface, &r.positions)
-                .map_err(|e| MinimalError::Refine {
-                    level,
-                    reason: e.to_string(),
-                })?;
-            Ok(minimal_problem(&surface))
-        },
-        |_, _, _| std::ops::ControlFlow::Continue(()),
-    )
-    .unwrap();
+    let r = solve_on_curves(&problem, &s, &settings).unwrap();
     assert!(r.converged);
     assert_eq!(r.mesh.n_vertices(), 128 * 33);
     for v in r.mesh.vertices().filter(|&v| r.mesh.is_boundary_vertex(v)) {
