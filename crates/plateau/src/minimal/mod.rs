@@ -107,7 +107,8 @@ pub enum MinimalError {
         /// Its 2·area/ℓ_max², about the sine of its smallest angle.
         ratio: f64,
     },
-    /// The regularised Newton system stayed indefinite for every damping tried.
+    /// The regularised Newton system stayed indefinite for every damping tried (constant mean
+    /// curvature; [`solve_minimal`] ends the level with [`StopReason::Indefinite`] instead).
     #[error(
         "Newton system not positive definite at iteration {iteration} even with damping {mu:e}"
     )]

@@ -233,8 +233,8 @@ fn project(x: DVec3, planes: &[Plane]) -> DVec3 {
 /// and is contracted (see [`solve_d_quarter`]).
 pub const CONTRACTION_RATIO: f64 = 1e-3;
 
-/// The contraction threshold after a solve failed (Newton system indefinite, a triangle
-/// degenerate) while a side edge was shrinking.
+/// The contraction threshold after a solve gave up (stopped on an indefinite Newton system, or
+/// failed on a degenerate triangle) while a side edge was shrinking.
 const FAILED_CONTRACTION_RATIO: f64 = 1e-2;
 
 /// The D quarter solved by [`solve_d_quarter`].
@@ -414,13 +414,12 @@ pub fn solve_d_quarter(
             }
         });
         iterations += done;
+        // The solve may give up on the shrinking edge before the observer sees it short.
+        let gave_up_on_it = |x: &Positions| {
+            shortest_side_edge(&sides, x).is_some_and(|(q, _, _)| q < FAILED_CONTRACTION_RATIO)
+        };
         let (current, threshold) = match outcome {
-            // The solve may give up on the shrinking edge before the observer sees it short.
-            Ok(r)
-                if r.stop == StopReason::Indefinite
-                    && shortest_side_edge(&sides, &r.positions)
-                        .is_some_and(|(q, _, _)| q < FAILED_CONTRACTION_RATIO) =>
-            {
+            Ok(r) if r.stop == StopReason::Indefinite && gave_up_on_it(&r.positions) => {
                 (r.positions, FAILED_CONTRACTION_RATIO)
             }
             Ok(r) => {
@@ -447,12 +446,7 @@ pub fn solve_d_quarter(
                 (r.positions, CONTRACTION_RATIO)
             }
             Err(e @ MinimalError::Degenerate { .. }) => match last {
-                Some(x)
-                    if shortest_side_edge(&sides, &x)
-                        .is_some_and(|(q, _, _)| q < FAILED_CONTRACTION_RATIO) =>
-                {
-                    (x, FAILED_CONTRACTION_RATIO)
-                }
+                Some(x) if gave_up_on_it(&x) => (x, FAILED_CONTRACTION_RATIO),
                 _ => return Err(e.into()),
             },
             Err(e) => return Err(e.into()),
