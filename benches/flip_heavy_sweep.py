@@ -107,6 +107,7 @@ def run(binary, env, problem, work):
         "iterations": j["iterations"],
         "converged": j["converged"],
         "flips": j["flips"],
+        "opened": j.get("opened_boundary_triangles", 0),
         "min_angle_degrees": j["min_angle_degrees"],
         "area": j["area"],
         "solve_seconds": j["timings"]["solve"],
@@ -144,12 +145,12 @@ def main():
                 else:
                     line = (
                         f"{spec}\t{name}\t{r['iterations']}\t{r['converged']}\t{r['flips']}\t"
-                        f"{r['min_angle_degrees']:.3f}\t{r['area']:.13f}\t{r['solve_seconds']:.3f}"
+                        f"{r['min_angle_degrees']:.3f}\t{r['area']:.13f}\t{r['solve_seconds']:.3f}\t{r['opened']}"
                     )
                 print(line, flush=True)
                 lines.append(line)
     if a.out:
-        header = "binary\tproblem\titerations\tconverged\tflips\tmin_angle_deg\tarea\tsolve_s"
+        header = "binary\tproblem\titerations\tconverged\tflips\tmin_angle_deg\tarea\tsolve_s\topened"
         pathlib.Path(a.out).write_text(header + "\n" + "\n".join(lines) + "\n")
     first = binaries[0][0]
     print(f"\nsummary ({len(results[first])} problems; area compared with {first}):")
@@ -167,7 +168,8 @@ def main():
             f"{sum(v['iterations'] for v in ok.values())}, flips {sum(v['flips'] for v in ok.values())}, "
             f"solve {sum(v['solve_seconds'] for v in ok.values()):.2f} s, smallest angle "
             f"min {min(angles):.3f}° median {statistics.median(angles):.1f}°, below 5° "
-            f"{sum(x < 5 for x in angles)}, area lower {lower} / higher {higher}"
+            f"{sum(x < 5 for x in angles)}, area lower {lower} / higher {higher}, runs that opened "
+            f"boundary triangles {sum(v['opened'] > 0 for v in ok.values())}"
         )
     return 0
 

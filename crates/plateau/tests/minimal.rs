@@ -506,6 +506,7 @@ fn solve_on_curves(
         settings,
         |level, r| {
             surface.mesh = r.mesh.clone();
+            surface.conditions = r.conditions.clone();
             surface = problem
                 .refine_surface(&surface, &r.positions)
                 .map_err(|e| MinimalError::Refine {
@@ -608,27 +609,105 @@ fn converged_surfaces_have_no_sliver_on_a_non_delaunay_connectivity() {
 }
 
 #[test]
+fn a_triangle_collapsed_onto_the_boundary_is_opened_and_the_solve_converges() {
+    // The helicoid example on a 39 × 4 grid: minimising area presses interior vertices onto
+    // fixed boundary edges of their triangles. No flip changes a boundary edge; without the
+    // opening, the coarse level converged onto such slivers and the refined level ended with
+    // a triangle at 1e-8° and an indefinite Newton system.
+    let (problem, s) = helicoid_example_on_grid(39, 4);
+    let p = minimal_problem(&s);
+    let settings = MinimalSettings {
+        max_iterations: problem.solver.max_iterations,
+        tolerance: problem.solver.tolerance,
+        ..Default::default()
+    };
+    let r = solve_minimal(&p, &settings).unwrap();
+    assert!(
+        r.converged && r.gradient_ratio <= 1e-10,
+        "{:?} {:e}",
+        r.stop,
+        r.gradient_ratio
+    );
+    assert!(r.opened_triangles >= 1);
+    assert_eq!(r.mesh.n_faces() + r.opened_triangles, p.mesh.n_faces());
+    assert_eq!(r.mesh.n_vertices(), p.mesh.n_vertices());
+    // The ratio is relative to the level's initial surface, and is that of the final one.
+    let g = geometry::area_gradient(&r.mesh, &r.positions);
+    let gn = minimal::free_gradient_norm(&r.conditions, &g);
+    assert!((gn - r.final_gradient_norm).abs() <= 1e-12 * gn.max(1e-300));
+    assert!((r.final_gradient_norm / r.initial_gradient_norm - r.gradient_ratio).abs() < 1e-20);
+    // Each opened apex is a fixed boundary vertex on the chord between its neighbours on the
+    // boundary loop: the boundary polygon is the problem's, as a point set.
+    let mut apexes = 0;
+    for lp in r.mesh.boundary_loops() {
+        let vs = lp.vertices(&r.mesh);
+        for (i, &v) in vs.iter().enumerate() {
+            if p.mesh.is_boundary_vertex(v) {
+                continue;
+            }
+            apexes += 1;
+            let (a, b) = (
+                r.positions[vs[(i + vs.len() - 1) % vs.len()]],
+                r.positions[vs[(i + 1) % vs.len()]],
+            );
+            let x = r.positions[v];
+            let t = (x - a).dot(b - a) / (b - a).length_squared();
+            assert!(t > 0.0 && t < 1.0, "apex {v:?} at t = {t}");
+            assert!(
+                (a + t * (b - a) - x).length() < 1e-14,
+                "apex {v:?} off its chord"
+            );
+            assert_eq!(r.conditions[v.idx()], Condition::Fixed(x));
+        }
+    }
+    assert_eq!(apexes, r.opened_triangles);
+    let angle = geometry::min_angle(&r.mesh, &r.positions)
+        .unwrap()
+        .to_degrees();
+    assert!(angle > 5.0, "smallest angle {angle}°");
+    // Refined once on the true curves (the apexes join the boundary curve their neighbours
+    // share), the fine level converges too, without slivers.
+    let fine = solve_on_curves(
+        &problem,
+        &s,
+        &MinimalSettings {
+            refinement_levels: 1,
+            ..settings.clone()
+        },
+    )
+    .unwrap();
+    assert!(
+        fine.converged && fine.levels.iter().all(|l| l.converged),
+        "{:?}",
+        fine.levels
+    );
+    assert!(fine.opened_triangles >= r.opened_triangles);
+    let angle = geometry::min_angle(&fine.mesh, &fine.positions)
+        .unwrap()
+        .to_degrees();
+    assert!(angle > 5.0, "smallest angle {angle}°");
+    assert!(fine.area_increases.is_empty(), "{:?}", fine.area_increases);
+}
+
+#[test]
 fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
-    // The helicoid example on a 39 × 4 grid, refined once: on the fine level a triangle
-    // collapses against a fixed boundary edge (smallest angle ~1e-8°, on a Delaunay mesh, so no
-    // flip removes it) and no damping makes the Newton system positive definite. That is not an
-    // error that loses the run: the result is not converged, says why, and holds the last
-    // surface, whose gradient ratio it reports.
+    // The same helicoid without edge flips (and so without opening collapsed boundary
+    // triangles): a triangle collapses against a fixed boundary edge (smallest angle ~1e-8°) and
+    // no damping makes the Newton system positive definite. That is not an error that loses the
+    // run: the result is not converged, says why, and holds the last surface, whose gradient
+    // ratio it reports.
     let (problem, s) = helicoid_example_on_grid(39, 4);
     let settings = MinimalSettings {
         max_iterations: problem.solver.max_iterations,
         tolerance: problem.solver.tolerance,
-        refinement_levels: 1,
+        delaunay_flips: false,
         ..Default::default()
     };
-    let r = solve_on_curves(&problem, &s, &settings)
+    let r = solve_minimal(&minimal_problem(&s), &settings)
         .expect("an indefinite Newton system is a stop reason, not an error");
-    assert_eq!(r.levels.len(), 2);
-    if r.converged {
-        return; // a change of the solver's path avoided the collapse: nothing left to check
-    }
     assert_eq!(r.stop, StopReason::Indefinite);
-    assert!(!r.levels[1].converged);
+    assert!(!r.converged && !r.levels[0].converged);
+    assert_eq!(r.opened_triangles, 0);
     // The surface is the last iterate: its own gradient gives the reported ratio.
     let g = geometry::area_gradient(&r.mesh, &r.positions);
     let gn = minimal::free_gradient_norm(&r.conditions, &g);
@@ -644,7 +723,6 @@ fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
         "smallest angle {}°",
         angle.to_degrees()
     );
-    assert!(r.area_increases.is_empty(), "{:?}", r.area_increases);
 }
 
 #[test]

@@ -274,7 +274,10 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
                 p,
                 settings,
                 |level, r| {
+                    // Flips and opened boundary triangles change the connectivity; an opened
+                    // triangle's apex also changes its condition.
                     surface.mesh = r.mesh.clone();
+                    surface.conditions = r.conditions.clone();
                     surface = setup
                         .spec
                         .refine_surface(&surface, &r.positions)
@@ -529,6 +532,7 @@ fn report(
         "conformal_energy": conformal,
         "area_increases": r.area_increases.len(),
         "flips": r.flips,
+        "opened_boundary_triangles": r.opened_triangles,
         "levels": r.levels.iter().map(|l| json!({
             "level": l.level,
             "vertices": l.vertices,
@@ -660,8 +664,17 @@ impl Logger {
             r.gradient_ratio,
             out.display()
         );
-        // Resuming an indefinite system would end the same way.
-        if !r.converged && r.stop != minimal::StopReason::Indefinite {
+        if r.opened_triangles > 0 {
+            eprintln!(
+                "note: opened {} boundary triangle(s) whose interior vertex had been pressed onto \
+                 the boundary edge; each such vertex now lies on the boundary polygon, fixed on \
+                 the edge's chord",
+                r.opened_triangles
+            );
+        }
+        // Resuming an indefinite system would end the same way; a checkpoint with opened
+        // triangles no longer has the problem's boundary.
+        if !r.converged && r.stop != minimal::StopReason::Indefinite && r.opened_triangles == 0 {
             eprintln!("continue with: plateau solve … --resume {}", out.display());
         }
         if let Some(angle) = geometry::min_angle(&r.mesh, &r.positions) {

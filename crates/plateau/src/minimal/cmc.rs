@@ -525,6 +525,7 @@ pub fn solve_cmc_using<'a>(
             mesh: mesh.clone(),
             conditions: problem.minimal.conditions.clone(),
             flips: 0,
+            opened_triangles: 0,
             levels: vec![level],
         },
         initial_volume,

@@ -22,6 +22,7 @@
 //! at most `tolerance` times its initial value, or at most `absolute_tolerance` times the mean
 //! edge length at the start (then no iteration is done).
 
+pub mod boundary_collapse;
 pub mod cmc;
 pub mod conjugate_surface;
 pub mod descent;

@@ -41,7 +41,12 @@
 //! Newton, whenever Newton crawls (three damped or regularised steps in a row) on a mesh with an
 //! edge whose opposite angles exceed π by 1e-3, when Newton's line search fails, and when Newton
 //! has converged onto a sliver (an angle below 5°) on such a mesh (`has_sliver`); each flip
-//! keeps the vertices, so positions and conditions stay valid.
+//! keeps the vertices, so positions and conditions stay valid. No flip changes a boundary edge:
+//! when the minimisation presses an interior vertex onto a boundary edge of its triangle (angle
+//! there ≥ 175°), the level's surface is that triangle *opened*
+//! ([`open_collapsed_triangles`](super::boundary_collapse::open_collapsed_triangles)): the
+//! vertex joins the boundary polygon on the edge's chord, and the solve continues on that
+//! connectivity with the level's convergence test.
 //!
 //! **Damping and line search.** Near a discrete minimal surface the tangential directions make
 //! the Hessian slightly indefinite; μ is doubled (not multiplied by 10) until the factorisation
@@ -60,6 +65,7 @@ use faer::MatMut;
 use glam::DMat3;
 use rayon::prelude::*;
 
+use super::boundary_collapse::open_collapsed_triangles;
 use super::mean_curvature::{check_positions, vertex_normals};
 use super::pinkall_polthier::{
     check_degenerate, free_gradient_norm, tangent_basis, MinimalProblem, MinimalResult,
@@ -1375,8 +1381,95 @@ pub fn solve_minimal_controlled<'a>(
     solve_level(problem, settings, observer)
 }
 
-/// One level: Pinkall–Polthier, flips, Newton, on the problem's mesh.
+/// Rounds per level of opening collapsed boundary triangles and solving on (see
+/// [`solve_level`]).
+const MAX_OPENING_ROUNDS: usize = 3;
+
+/// One level: [`solve_connectivity`], and with `settings.delaunay_flips`, when the surface it
+/// ends on has a boundary triangle collapsed onto its boundary edge
+/// ([`open_collapsed_triangles`]), that triangle opened and the solve continued on the opened
+/// connectivity, up to [`MAX_OPENING_ROUNDS`] times. The continuation keeps the level's
+/// convergence test: its tolerance is scaled so that it stops at the same free gradient norm,
+/// and the result's ratios are relative to the level's initial surface.
 fn solve_level<'a>(
+    problem: &'a MinimalProblem,
+    settings: &'a MinimalSettings,
+    mut observer: impl FnMut(&IterationRecord, &SurfaceMesh, &Positions) -> ControlFlow<()> + 'a,
+) -> Result<MinimalResult, MinimalError> {
+    let mut result = solve_connectivity(problem, settings, &mut observer)?;
+    for _ in 0..MAX_OPENING_ROUNDS {
+        if !settings.delaunay_flips
+            || matches!(
+                result.stop,
+                StopReason::Interrupted | StopReason::AlreadyConverged
+            )
+            || result.iterations >= settings.max_iterations
+        {
+            break;
+        }
+        let Some((opened, triangles)) =
+            open_collapsed_triangles(&result.mesh, &result.positions, &result.conditions)?
+        else {
+            break;
+        };
+        let (g0, offset) = (result.initial_gradient_norm, result.iterations);
+        let g1 = free_gradient_norm(
+            &opened.conditions,
+            &geometry::area_gradient(&opened.mesh, &opened.initial),
+        );
+        let scale = if g1 > 0.0 && g0 > 0.0 { g0 / g1 } else { 1.0 };
+        let continued = MinimalSettings {
+            max_iterations: settings.max_iterations - offset,
+            tolerance: settings.tolerance * scale,
+            switch_ratio: settings.switch_ratio * scale,
+            refinement_levels: 0,
+            ..settings.clone()
+        };
+        let mut r = solve_connectivity(
+            &opened,
+            &continued,
+            |h: &IterationRecord, mesh: &SurfaceMesh, pos: &Positions| {
+                let mut h = h.clone();
+                h.iteration += offset;
+                h.gradient_ratio *= 1.0 / scale;
+                observer(&h, mesh, pos)
+            },
+        )?;
+        for h in &mut r.history {
+            h.iteration += offset;
+            h.gradient_ratio *= 1.0 / scale;
+        }
+        let mut history = std::mem::take(&mut result.history);
+        history.append(&mut r.history);
+        r.history = history;
+        r.iterations = r.history.len();
+        r.initial_area = result.initial_area;
+        r.initial_gradient_norm = g0;
+        if g0 > 0.0 {
+            r.gradient_ratio = r.final_gradient_norm / g0;
+        }
+        r.flips += result.flips;
+        r.opened_triangles = result.opened_triangles + triangles.len();
+        r.pinkall_polthier_seconds += result.pinkall_polthier_seconds;
+        r.newton_seconds += result.newton_seconds;
+        let mut increases = std::mem::take(&mut result.area_increases);
+        increases.extend(r.area_increases.drain(..).map(|mut a| {
+            a.iteration += offset;
+            a
+        }));
+        r.area_increases = increases;
+        let (before, after) = (&result.levels[0], &mut r.levels[0]);
+        after.iterations += before.iterations;
+        after.flips += before.flips;
+        after.seconds += before.seconds;
+        after.gradient_ratio = r.gradient_ratio;
+        result = r;
+    }
+    Ok(result)
+}
+
+/// Pinkall–Polthier, flips, Newton, on the problem's mesh (edge flips change it, nothing else).
+fn solve_connectivity<'a>(
     problem: &'a MinimalProblem,
     settings: &'a MinimalSettings,
     observer: impl FnMut(&IterationRecord, &SurfaceMesh, &Positions) -> ControlFlow<()> + 'a,
@@ -1504,6 +1597,7 @@ pub fn solve_minimal_schedule<'a>(
         r.iterations = r.history.len();
         r.initial_area = result.initial_area;
         r.flips += result.flips;
+        r.opened_triangles += result.opened_triangles;
         r.pinkall_polthier_seconds += result.pinkall_polthier_seconds;
         r.newton_seconds += result.newton_seconds;
         let mut increases = std::mem::take(&mut result.area_increases);

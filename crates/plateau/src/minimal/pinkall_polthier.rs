@@ -230,7 +230,10 @@ pub struct MinimalSettings {
     /// tolerance. On a fixed connectivity a minimising sequence of the discrete area can
     /// collapse triangles instead of reaching a critical point (measured on Enneper's and the
     /// helicoid's problems: the smallest angle falls to 0 while the gradient ratio stalls at
-    /// 7e-4 and 0.3); see `benches/results/2026-12-14-minimal.md`.
+    /// 7e-4 and 0.3); see `benches/results/2026-12-14-minimal.md`. It also lets the solver open
+    /// boundary triangles that collapsed onto their boundary edge
+    /// ([`open_collapsed_triangles`](super::boundary_collapse::open_collapsed_triangles)), the
+    /// one collapse a flip cannot remove.
     pub delaunay_flips: bool,
     /// Uniform 1-to-4 refinements in the coarse-to-fine schedule of
     /// [`solve_minimal_schedule`](super::solve_minimal_schedule): solve, refine, solve, … with
@@ -423,6 +426,10 @@ pub struct MinimalResult {
     pub conditions: Vec<Condition>,
     /// Edge flips done towards the Delaunay criterion (all levels).
     pub flips: usize,
+    /// Boundary triangles opened because their interior vertex had been pressed onto their
+    /// boundary edge (all levels; see
+    /// [`open_collapsed_triangles`](super::boundary_collapse::open_collapsed_triangles)).
+    pub opened_triangles: usize,
     /// One summary per level of the coarse-to-fine schedule (one entry without refinement).
     pub levels: Vec<LevelRecord>,
 }
@@ -742,6 +749,7 @@ impl<'a> Run<'a> {
             mesh: self.mesh,
             conditions: self.problem.conditions.clone(),
             flips: self.flips,
+            opened_triangles: 0,
         }
     }
 }

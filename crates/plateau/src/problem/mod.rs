@@ -465,6 +465,44 @@ impl Problem {
         for bv in coarse.assignments.iter().flat_map(|a| &a.vertices) {
             on[bv.vertex.idx()] = Some(bv.clone());
         }
+        // A boundary vertex without an assignment is one the solver placed on a boundary chord
+        // (an opened collapsed triangle, `minimal::boundary_collapse`): it belongs to the curve
+        // shared by the nearest assigned vertices before and after it along its loop.
+        for lp in mesh.boundary_loops() {
+            let vs = lp.vertices(mesh);
+            let len = vs.len();
+            let nearest = |i: usize, step: usize| {
+                (1..len)
+                    .map(|k| vs[(i + step * k) % len])
+                    .find_map(|u| on[u.idx()].clone())
+            };
+            let mut found = Vec::new();
+            for i in (0..len).filter(|&i| on[vs[i].idx()].is_none()) {
+                let (Some(before), Some(after)) = (nearest(i, len - 1), nearest(i, 1)) else {
+                    continue;
+                };
+                let curves_of = |x: &BoundaryVertex| {
+                    std::iter::once(x.curve)
+                        .chain(x.others.clone())
+                        .collect::<Vec<_>>()
+                };
+                let after = curves_of(&after);
+                if let Some(c) = curves_of(&before).into_iter().find(|c| after.contains(c)) {
+                    let (parameter, distance) = curves[c].closest_parameter(positions[vs[i]]);
+                    found.push(BoundaryVertex {
+                        vertex: vs[i],
+                        curve: c,
+                        parameter,
+                        distance,
+                        others: Vec::new(),
+                    });
+                }
+            }
+            for bv in found {
+                let v = bv.vertex.idx();
+                on[v] = Some(bv);
+            }
+        }
         for e in mesh.edges().filter(|&e| mesh.is_boundary_edge(e)) {
             let [a, b] = mesh.edge_vertices(e);
             let (Some(ba), Some(bb)) = (&on[a.idx()], &on[b.idx()]) else {
