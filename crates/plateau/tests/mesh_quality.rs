@@ -252,3 +252,85 @@ fn is_delaunay_agrees_with_the_angle_sums() {
     let out = geometry::delaunay_flips(&d.mesh, &pos, 1e-3, usize::MAX).unwrap();
     assert!(geometry::is_delaunay(&out.mesh, &pos, 1e-3));
 }
+
+#[test]
+fn an_opened_boundary_vertex_joins_its_circle_on_refinement() {
+    // The default catenoid: press one interior vertex onto the chord of the boundary edge of
+    // its triangle, open that triangle (the vertex becomes a boundary vertex fixed on the
+    // chord, inside the unit circle), then refine on the true curves: the vertex moves onto the
+    // circle like the new boundary vertices, and every boundary vertex sits on the circle.
+    let problem = Problem::default_catenoid();
+    let surface = problem.initial_surface(Path::new(".")).unwrap();
+    let (mesh, mut pos) = (&surface.mesh, surface.positions.clone());
+    let f = mesh
+        .faces()
+        .find(|&f| {
+            let [e0, e1, e2] = mesh.face_edges(f);
+            [e0, e1, e2]
+                .iter()
+                .filter(|&&e| mesh.is_boundary_edge(e))
+                .count()
+                == 1
+        })
+        .unwrap();
+    let vs = mesh.face_vertices(f);
+    let k = vs
+        .iter()
+        .position(|&v| !mesh.is_boundary_vertex(v))
+        .unwrap();
+    let (apex, a, b) = (vs[k], pos[vs[(k + 1) % 3]], pos[vs[(k + 2) % 3]]);
+    // Just inside the chord, towards the surface: an angle of about 179.9° at the apex.
+    let mid = 0.5 * (a + b);
+    pos[apex] = mid + 1e-4 * (pos[apex] - mid).normalize();
+    let (opened, triangles) = plateau::minimal::boundary_collapse::open_collapsed_triangles(
+        mesh,
+        &pos,
+        &surface.conditions,
+    )
+    .unwrap()
+    .expect("the triangle has collapsed onto its boundary edge");
+    assert_eq!(triangles.len(), 1);
+    assert_eq!(triangles[0].apex, apex);
+    let chord_point = opened.initial[apex];
+    let t = (chord_point - a).dot(b - a) / (b - a).length_squared();
+    assert!(
+        (a + t * (b - a) - chord_point).length() < 1e-15,
+        "on the chord"
+    );
+    assert!((chord_point - mid).length() <= 1e-4);
+    assert!(
+        chord_point.truncate().length() < 1.0 - 1e-5,
+        "on the chord, inside the circle"
+    );
+    let coarse = plateau::problem::InitialSurface {
+        mesh: opened.mesh.clone(),
+        positions: opened.initial.clone(),
+        conditions: opened.conditions.clone(),
+        assignments: surface.assignments.clone(),
+    };
+    let fine = problem.refine_surface(&coarse, &opened.initial).unwrap();
+    let q = fine.positions[apex];
+    assert!((q.truncate().length() - 1.0).abs() <= 1e-15, "{q}");
+    assert!((q.z.abs() - 0.5).abs() <= 1e-15);
+    assert_eq!(fine.conditions[apex.idx()], Condition::Fixed(q));
+    let mut boundary = 0;
+    for v in fine
+        .mesh
+        .vertices()
+        .filter(|&v| fine.mesh.is_boundary_vertex(v))
+    {
+        let p = fine.positions[v];
+        assert!((p.truncate().length() - 1.0).abs() <= 1e-15, "{v} at {p}");
+        assert_eq!(fine.conditions[v.idx()], Condition::Fixed(p));
+        boundary += 1;
+    }
+    // Two circles of 128 vertices, and the opened vertex with its two new edge vertices.
+    assert_eq!(boundary, 2 * 128 + 2);
+    assert_eq!(
+        fine.assignments
+            .iter()
+            .map(|a| a.vertices.len())
+            .sum::<usize>(),
+        boundary
+    );
+}

@@ -442,7 +442,12 @@ impl Problem {
     /// seam of a closed curve the shorter way round) and, if that curve's condition is `fixed`,
     /// sits exactly at the curve point there — a circle boundary stays on the circle; under a
     /// `slide` or `plane` condition it starts at the edge midpoint projected onto the line or
-    /// plane. Conditions follow the same rules as [`Problem::initial_surface`].
+    /// plane. Conditions follow the same rules as [`Problem::initial_surface`]. A boundary vertex
+    /// of `coarse.mesh` without an assignment — an interior vertex the solver moved onto a
+    /// boundary chord ([`open_collapsed_triangles`](crate::minimal::boundary_collapse::open_collapsed_triangles))
+    /// — is assigned to the curve shared by its nearest assigned neighbours along the boundary,
+    /// at its closest parameter there, and treated like a new vertex: on a `fixed` curve it moves
+    /// onto the curve point.
     ///
     /// # Errors
     /// [`ProblemError::Invalid`] (key `refinement.levels`) if the refined mesh is too large or a
@@ -467,7 +472,9 @@ impl Problem {
         }
         // A boundary vertex without an assignment is one the solver placed on a boundary chord
         // (an opened collapsed triangle, `minimal::boundary_collapse`): it belongs to the curve
-        // shared by the nearest assigned vertices before and after it along its loop.
+        // shared by the nearest assigned vertices before and after it along its loop, and on
+        // the refined level it moves onto that curve like the new boundary vertices.
+        let mut placed = vec![false; sub.mesh.n_vertices()];
         for lp in mesh.boundary_loops() {
             let vs = lp.vertices(mesh);
             let len = vs.len();
@@ -500,6 +507,7 @@ impl Problem {
             }
             for bv in found {
                 let v = bv.vertex.idx();
+                placed[v] = true;
                 on[v] = Some(bv);
             }
         }
@@ -572,8 +580,17 @@ impl Problem {
         for bv in assignments.iter().flat_map(|a| &a.vertices) {
             let v = bv.vertex;
             let c = match coarse.conditions.get(v.idx()) {
-                Some(c) => *c,
-                None => {
+                Some(c) if !placed[v.idx()] => *c,
+                _ if placed[v.idx()]
+                    && self.boundaries[bv.curve].condition == BoundaryCondition::Fixed =>
+                {
+                    let p = curves[bv.curve].point(bv.parameter);
+                    if p.is_finite() {
+                        pos[v] = p;
+                    }
+                    Condition::Fixed(pos[v])
+                }
+                _ => {
                     let c = self.condition_of(bv.curve, pos[v]);
                     pos[v] = crate::minimal::project_onto(&c, pos[v]);
                     c
