@@ -44,7 +44,7 @@
 //! keeps the vertices, so positions and conditions stay valid. No flip changes a boundary edge:
 //! when the minimisation presses an interior vertex onto a boundary edge of its triangle (angle
 //! there ≥ 175°), the level's surface is that triangle *opened*
-//! ([`open_collapsed_triangles`](super::boundary_collapse::open_collapsed_triangles)): the
+//! ([`open_collapsed_triangles`]): the
 //! vertex joins the boundary polygon on the edge's chord, and the solve continues on that
 //! connectivity with the level's convergence test.
 //!
