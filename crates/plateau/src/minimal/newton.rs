@@ -43,10 +43,9 @@
 //! has converged onto a sliver (an angle below 5°) on such a mesh (`has_sliver`); each flip
 //! keeps the vertices, so positions and conditions stay valid. No flip changes a boundary edge:
 //! when the minimisation presses an interior vertex onto a boundary edge of its triangle (angle
-//! there ≥ 175°), the level's surface is that triangle *opened*
-//! ([`open_collapsed_triangles`]): the
-//! vertex joins the boundary polygon on the edge's chord, and the solve continues on that
-//! connectivity with the level's convergence test.
+//! there ≥ 175°), that triangle is *opened* ([`open_collapsed_triangles`]): the vertex joins
+//! the boundary polygon on the edge's chord, and the solve continues on that connectivity with
+//! the level's convergence test.
 //!
 //! **Damping and line search.** Near a discrete minimal surface the tangential directions make
 //! the Hessian slightly indefinite; μ is doubled (not multiplied by 10) until the factorisation
