@@ -16,9 +16,10 @@ Usage:
   --set all      (default) 21 helicoids and 17 Enneper disks refined twice,
                  plus the examples and Enneper at levels = 3                     (~2 min)
   --set scan     42 Enneper disks (R 0.6..0.95 x rings 5..10) and 120 helicoids (odd nt 13..41
-                 x ns 4..11), refined once; two of them (h-39-4-l1, h-41-4-l1) end with a
-                 triangle collapsed against the boundary and Newton's system indefinite at
-                 every damping (an error until 2026-12-20, now "not converged")    (~1 min)
+                 x ns 4..11), refined once; in two of them (h-39-4-l1, h-41-4-l1) interior
+                 vertices are pressed onto boundary edges: an error until 2026-12-20, then
+                 "not converged" (Newton's system indefinite at every damping), since
+                 2026-12-20 converged after opening those triangles                (~1 min)
   --plateau      a binary, optionally with environment variables for its runs; repeat to compare
                  (default: target/release/plateau, built if missing).
   --out          also write the per-run lines there (tab-separated).

@@ -402,6 +402,78 @@ fn an_interrupted_run_resumes_to_the_area_of_an_uninterrupted_one() {
 }
 
 #[test]
+fn a_run_resumes_after_opening_a_collapsed_boundary_triangle() {
+    // The helicoid example on a 39 × 4 grid presses interior vertices onto fixed boundary edges;
+    // the solver opens those triangles (one face fewer each, the vertex on the boundary). A run
+    // stopped after that resumes from its checkpoint to the uninterrupted run's area.
+    let dir = tempfile::tempdir().unwrap();
+    let src = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems/helicoid.toml"),
+    )
+    .unwrap();
+    let grid = src.replace("ns = 8, nt = 32", "ns = 4, nt = 39");
+    assert_ne!(grid, src);
+    let problem = dir.path().join("h39.toml");
+    std::fs::write(&problem, grid).unwrap();
+    let full = dir.path().join("full");
+    let out = plateau(&["solve", s(&problem), "--out", s(&full)]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("note: opened 2 boundary triangle(s)"));
+    let r_full = report(&full);
+    assert_eq!(r_full["opened_boundary_triangles"], 2);
+    assert_eq!(r_full["faces"], 39 * 4 * 2 - 2);
+    let k = r_full["iterations"].as_u64().unwrap();
+
+    // Stopped a few iterations before the end, after the opening.
+    let part = dir.path().join("part");
+    let stop = (k - 6).to_string();
+    let out = plateau(&[
+        "solve",
+        s(&problem),
+        "--out",
+        s(&part),
+        "--max-iterations",
+        &stop,
+        "--checkpoint-every",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
+    let r_part = report(&part);
+    assert_eq!(
+        r_part["opened_boundary_triangles"], 2,
+        "stopped before the opening"
+    );
+    assert_eq!(r_part["converged"], false);
+
+    let out = plateau(&[
+        "solve",
+        s(&problem),
+        "--resume",
+        s(&part),
+        "--out",
+        s(&part),
+        "-q",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r = report(&part);
+    assert_eq!(r["converged"], true);
+    assert_eq!(r["opened_boundary_triangles"], 2);
+    assert_eq!(r["faces"], r_full["faces"]);
+    let (a, b) = (
+        r["area"].as_f64().unwrap(),
+        r_full["area"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-12, "resumed {a} vs uninterrupted {b}");
+    assert!(r["gradient_ratio"].as_f64().unwrap() <= 1e-10);
+}
+
+#[test]
 fn ctrl_c_writes_the_surface_and_report_and_says_interrupted() {
     // A finer catenoid problem (16k vertices, a few seconds), stopped by SIGINT after its first
     // checkpoint.

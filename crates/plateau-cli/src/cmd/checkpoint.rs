@@ -32,6 +32,9 @@ pub struct Resumed {
     pub history: Vec<IterationRecord>,
     /// Where it came from.
     pub dir: PathBuf,
+    /// Boundary triangles the earlier run(s) opened (see
+    /// `plateau::minimal::boundary_collapse`): faces fewer than the problem's.
+    pub opened_triangles: usize,
 }
 
 /// The problem description without the file path, which may be spelt differently on resume.
@@ -136,13 +139,23 @@ pub fn load(
         })?;
     let loaded = io::load(&surface, None).context("cannot resume")?;
     // Edge flips during the first run may have changed the triangles, never the vertices, the
-    // face count or the boundary.
-    let boundary =
-        |m: &SurfaceMesh| -> Vec<bool> { m.vertices().map(|v| m.is_boundary_vertex(v)).collect() };
-    if loaded.mesh.n_vertices() != mesh.n_vertices()
-        || loaded.mesh.n_faces() != mesh.n_faces()
-        || boundary(&loaded.mesh) != boundary(mesh)
-    {
+    // face count or the boundary. Opening a collapsed boundary triangle removes one face and
+    // puts its interior vertex on the boundary.
+    let same_vertices = loaded.mesh.n_vertices() == mesh.n_vertices();
+    let kept_boundary = same_vertices
+        && mesh
+            .vertices()
+            .all(|v| !mesh.is_boundary_vertex(v) || loaded.mesh.is_boundary_vertex(v));
+    let opened = if same_vertices {
+        loaded
+            .mesh
+            .vertices()
+            .filter(|&v| loaded.mesh.is_boundary_vertex(v) && !mesh.is_boundary_vertex(v))
+            .count()
+    } else {
+        0
+    };
+    if !kept_boundary || loaded.mesh.n_faces() + opened != mesh.n_faces() {
         bail!(
             "cannot resume: {} does not have the vertices, faces and boundary of the problem's initial surface",
             surface.display()
@@ -157,6 +170,7 @@ pub fn load(
             initial_area: a0,
             history,
             dir: dir.to_path_buf(),
+            opened_triangles: opened,
         },
     ))
 }
@@ -198,6 +212,7 @@ impl Resumed {
         history.extend(r.history.iter().map(|h| self.continue_record(h)));
         r.history = history;
         r.iterations += self.iterations;
+        r.opened_triangles += self.opened_triangles;
         r.initial_gradient_norm = self.initial_gradient_norm;
         r.initial_area = self.initial_area;
         if self.initial_gradient_norm > 0.0 {
@@ -229,7 +244,10 @@ pub struct Checkpointer<'a> {
     pub out: &'a Path,
     pub formats: &'a [Format],
     pub description: &'a serde_json::Value,
+    /// The problem's conditions, on the vertices of `mesh`.
     pub conditions: &'a [plateau::linalg::Condition],
+    /// The problem's connectivity (the checkpointed one may have opened boundary triangles).
+    pub mesh: &'a SurfaceMesh,
     pub resumed: Option<&'a Resumed>,
     /// g₀ of the whole run: the resumed one's, or read off the first record (norm / ratio).
     pub initial_gradient_norm: f64,
@@ -296,7 +314,15 @@ impl Checkpointer<'_> {
             "converged": false,
             "area": last.map(|h| h.area),
             "initial_area": self.initial_area,
-            "max_area_gradient": minimal::free_gradient_norm(self.conditions, &grad),
+            "max_area_gradient": minimal::free_gradient_norm(
+                &minimal::boundary_collapse::conditions_after_opening(
+                    self.mesh,
+                    self.conditions,
+                    mesh,
+                    pos
+                ),
+                &grad
+            ),
             "initial_max_area_gradient": self.initial_gradient_norm,
             "gradient_ratio": last.map(|h| h.gradient_ratio),
             "history": history,

@@ -192,8 +192,14 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
         Some(dir) => {
             // The checkpoint's connectivity may differ from the initial one by edge flips.
             let (m, pos, r) = checkpoint::load(dir, &setup.description, &setup.problem.mesh)?;
-            setup.problem =
-                MinimalProblem::new(m, pos, std::mem::take(&mut setup.problem.conditions))?;
+            // The apexes of triangles the first run opened keep the conditions it gave them.
+            let conditions = minimal::boundary_collapse::conditions_after_opening(
+                &setup.problem.mesh,
+                &setup.problem.conditions,
+                &m,
+                &pos,
+            );
+            setup.problem = MinimalProblem::new(m, pos, conditions)?;
             setup.settings = r.settings(&setup.problem, &setup.settings);
             Some(r)
         }
@@ -216,6 +222,7 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
         formats: &formats,
         description: &setup.description,
         conditions: &setup.problem.conditions,
+        mesh,
         resumed: resumed.as_ref(),
         initial_gradient_norm: resumed
             .as_ref()
@@ -672,9 +679,8 @@ impl Logger {
                 r.opened_triangles
             );
         }
-        // Resuming an indefinite system would end the same way; a checkpoint with opened
-        // triangles no longer has the problem's boundary.
-        if !r.converged && r.stop != minimal::StopReason::Indefinite && r.opened_triangles == 0 {
+        // Resuming an indefinite system would end the same way.
+        if !r.converged && r.stop != minimal::StopReason::Indefinite {
             eprintln!("continue with: plateau solve … --resume {}", out.display());
         }
         if let Some(angle) = geometry::min_angle(&r.mesh, &r.positions) {

@@ -132,6 +132,43 @@ pub fn open_collapsed_triangles(
     )))
 }
 
+/// The conditions on `mesh`, a connectivity the solver reached from `problem_mesh` (same
+/// vertices) by edge flips and [`open_collapsed_triangles`], given the problem's `conditions`:
+/// a vertex interior in `problem_mesh` but on the boundary of `mesh` is the apex of an opened
+/// triangle and gets the condition the opening gave it, from the nearest original boundary
+/// vertices before and after it along its boundary loop, at its position in `pos`. Other
+/// vertices keep theirs. For resuming a run from a checkpoint written after an opening.
+pub fn conditions_after_opening(
+    problem_mesh: &SurfaceMesh,
+    conditions: &[Condition],
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+) -> Vec<Condition> {
+    let mut out = conditions.to_vec();
+    let opened = |v: VertexId| mesh.is_boundary_vertex(v) && !problem_mesh.is_boundary_vertex(v);
+    for lp in mesh.boundary_loops() {
+        let vs = lp.vertices(mesh);
+        let len = vs.len();
+        for (i, &v) in vs.iter().enumerate() {
+            if !opened(v) {
+                continue;
+            }
+            let nearest = |step: usize| {
+                (1..len)
+                    .map(|k| vs[(i + step * k) % len])
+                    .find(|&u| !opened(u))
+            };
+            out[v.idx()] = match (nearest(len - 1), nearest(1)) {
+                (Some(a), Some(b)) => {
+                    edge_condition(conditions[a.idx()], conditions[b.idx()], pos[v])
+                }
+                _ => Condition::Fixed(pos[v]),
+            };
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,6 +218,18 @@ mod tests {
         assert_eq!(p.conditions[4], Condition::Fixed(c));
         // The area is that of the square: the opened triangle had area h/2.
         assert!((geometry::total_area(&p.mesh, &p.initial) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_conditions_after_opening_are_the_ones_the_opening_chose() {
+        let (mesh, pos, conds) = square(1e-3);
+        let (p, _) = open_collapsed_triangles(&mesh, &pos, &conds)
+            .unwrap()
+            .unwrap();
+        let again = conditions_after_opening(&mesh, &conds, &p.mesh, &p.initial);
+        assert_eq!(again, p.conditions);
+        // On the problem's own connectivity nothing changes.
+        assert_eq!(conditions_after_opening(&mesh, &conds, &mesh, &pos), conds);
     }
 
     #[test]
