@@ -426,7 +426,7 @@ fn a_run_resumes_after_opening_a_collapsed_boundary_triangle() {
 
     // Stopped a few iterations before the end, after the opening.
     let part = dir.path().join("part");
-    let stop = (k - 6).to_string();
+    let stop = (k - 2).to_string();
     let out = plateau(&[
         "solve",
         s(&problem),
@@ -445,6 +445,7 @@ fn a_run_resumes_after_opening_a_collapsed_boundary_triangle() {
         "stopped before the opening"
     );
     assert_eq!(r_part["converged"], false);
+    let checkpoint = plateau::io::load(&part.join("surface.obj"), None).unwrap();
 
     let out = plateau(&[
         "solve",
@@ -463,14 +464,36 @@ fn a_run_resumes_after_opening_a_collapsed_boundary_triangle() {
     );
     let r = report(&part);
     assert_eq!(r["converged"], true);
+    assert!(r["gradient_ratio"].as_f64().unwrap() <= 1e-10);
+    assert_eq!(
+        r["initial_max_area_gradient"],
+        r_full["initial_max_area_gradient"]
+    );
     assert_eq!(r["opened_boundary_triangles"], 2);
     assert_eq!(r["faces"], r_full["faces"]);
+    // The opened apexes kept the condition the opening gave them: fixed, they have not moved.
+    let grid = plateau::problem::Problem::from_file(&problem)
+        .unwrap()
+        .initial_surface(dir.path())
+        .unwrap()
+        .mesh;
+    let end = plateau::io::load(&part.join("surface.obj"), None).unwrap();
+    let apexes: Vec<_> = end
+        .mesh
+        .vertices()
+        .filter(|&v| end.mesh.is_boundary_vertex(v) && !grid.is_boundary_vertex(v))
+        .collect();
+    assert_eq!(apexes.len(), 2);
+    for v in apexes {
+        assert_eq!(end.positions[v], checkpoint.positions[v], "apex {v} moved");
+    }
+    // The resumed run flips edges at its start, so it may reach a different critical point
+    // of the same problem than the uninterrupted run; it stays close.
     let (a, b) = (
         r["area"].as_f64().unwrap(),
         r_full["area"].as_f64().unwrap(),
     );
-    assert!((a - b).abs() < 1e-12, "resumed {a} vs uninterrupted {b}");
-    assert!(r["gradient_ratio"].as_f64().unwrap() <= 1e-10);
+    assert!((a - b).abs() < 1e-4 * b, "resumed {a} vs uninterrupted {b}");
 }
 
 #[test]

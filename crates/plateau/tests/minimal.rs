@@ -690,6 +690,35 @@ fn a_triangle_collapsed_onto_the_boundary_is_opened_and_the_solve_converges() {
 }
 
 #[test]
+fn newton_crawling_onto_a_collapsing_boundary_triangle_opens_it_without_waiting() {
+    // The helicoid example on a 41 × 4 grid, refined once: on the fine level Newton crawls
+    // (damped steps) while a triangle collapses onto a boundary ruling, on a Delaunay mesh. The
+    // level opens it when the crawl shows instead of at its end, which the crawl would only reach
+    // at the iteration limit (492 iterations, smallest angle 1e-8°, before the opening existed):
+    // within 300 iterations the schedule converges.
+    let (problem, s) = helicoid_example_on_grid(41, 4);
+    let settings = MinimalSettings {
+        max_iterations: 300,
+        tolerance: problem.solver.tolerance,
+        refinement_levels: 1,
+        ..Default::default()
+    };
+    let r = solve_on_curves(&problem, &s, &settings).unwrap();
+    assert!(
+        r.converged && r.levels.iter().all(|l| l.converged),
+        "{:?} {:?}",
+        r.stop,
+        r.levels
+    );
+    assert!(r.opened_triangles >= 1);
+    assert!(r.iterations <= 300);
+    let angle = geometry::min_angle(&r.mesh, &r.positions)
+        .unwrap()
+        .to_degrees();
+    assert!(angle > 5.0, "smallest angle {angle}°");
+}
+
+#[test]
 fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
     // The same helicoid without edge flips (and so without opening collapsed boundary
     // triangles): a triangle collapses against a fixed boundary edge (smallest angle ~1e-8°) and

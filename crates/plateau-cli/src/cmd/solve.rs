@@ -653,6 +653,10 @@ impl Logger {
                 minimal::StopReason::Indefinite => {
                     "Newton's system stayed indefinite at every damping: a triangle has collapsed"
                 }
+                minimal::StopReason::BoundaryCollapse => {
+                    "boundary triangles kept collapsing onto their boundary edges after three \
+                     rounds of opening them"
+                }
                 _ => "the solver stopped",
             };
             format!(

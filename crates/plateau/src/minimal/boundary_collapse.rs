@@ -12,12 +12,16 @@
 //! the chord between two fixed vertices). The boundary polygon is the same point set as before,
 //! with one more vertex on it, so the Plateau problem (Definition 47) is unchanged; its solution is
 //! now sought on a connectivity that can represent it.
+//!
+//! [`solve_minimal`](super::solve_minimal) opens such triangles (with `delaunay_flips`) when a
+//! level ends on them and when Newton crawls towards them, and continues the level on the opened
+//! connectivity; `benches/results/2026-12-20-boundary-collapse.md` has the measurements.
 
 use super::pinkall_polthier::{project_onto, MinimalProblem};
 use super::MinimalError;
 use crate::geometry::{self, Positions};
 use crate::linalg::Condition;
-use crate::mesh::{SurfaceMesh, VertexId};
+use crate::mesh::{FaceId, SurfaceMesh, VertexId};
 
 /// A boundary triangle whose angle at its interior vertex is at least this (radians, 175°) has
 /// collapsed onto its boundary edge: both of its other angles are below 5°, the sliver angle of
@@ -27,6 +31,8 @@ pub const COLLAPSED_APEX_ANGLE: f64 = 175.0 * std::f64::consts::PI / 180.0;
 /// A triangle opened by [`open_collapsed_triangles`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OpenedTriangle {
+    /// The triangle, in the mesh it was found in.
+    pub face: FaceId,
     /// The end points of its boundary edge.
     pub edge: [VertexId; 2],
     /// Its interior vertex, now on the boundary between them.
@@ -46,6 +52,53 @@ fn edge_condition(a: Condition, b: Condition, at: geometry::DVec3) -> Condition 
     }
 }
 
+/// The collapsed boundary triangles of the surface (`mesh`, `pos`, `conditions`) that
+/// [`open_collapsed_triangles`] opens: a triangle with exactly one boundary edge, an interior third
+/// vertex that is not fixed, and an angle there of at least [`COLLAPSED_APEX_ANGLE`]; at most one
+/// per apex, in face order.
+pub fn collapsed_triangles(
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+    conditions: &[Condition],
+) -> Vec<OpenedTriangle> {
+    let mut found = Vec::new();
+    let mut apex_used = vec![false; mesh.n_vertices()];
+    for f in mesh.faces() {
+        let edges = mesh.face_edges(f);
+        let mut boundary = edges.iter().filter(|&&e| mesh.is_boundary_edge(e));
+        let (Some(&e), None) = (boundary.next(), boundary.next()) else {
+            continue;
+        };
+        let corners = mesh.face_vertices(f);
+        let ends = mesh.edge_vertices(e);
+        // The corner opposite the boundary edge.
+        let Some(k) = (0..3).find(|&k| !ends.contains(&corners[k])) else {
+            continue;
+        };
+        let apex = corners[k];
+        if mesh.is_boundary_vertex(apex)
+            || apex_used[apex.idx()]
+            || matches!(conditions[apex.idx()], Condition::Fixed(_))
+        {
+            continue;
+        }
+        let c = corners.map(|v| pos[v]);
+        let (u, w) = (c[(k + 1) % 3] - c[k], c[(k + 2) % 3] - c[k]);
+        let angle = u.cross(w).length().atan2(u.dot(w));
+        // (False for a NaN angle of a degenerate triangle, which is left to the solver's error.)
+        if angle >= COLLAPSED_APEX_ANGLE {
+            apex_used[apex.idx()] = true;
+            found.push(OpenedTriangle {
+                face: f,
+                edge: [corners[(k + 1) % 3], corners[(k + 2) % 3]],
+                apex,
+                apex_angle: angle,
+            });
+        }
+    }
+    found
+}
+
 /// The problem with every collapsed boundary triangle of the surface (`mesh`, `pos`,
 /// `conditions`) opened — a triangle with exactly one boundary edge, an interior third vertex
 /// that is not fixed, and an angle there of at least [`COLLAPSED_APEX_ANGLE`] — together with the
@@ -62,48 +115,11 @@ pub fn open_collapsed_triangles(
     pos: &Positions,
     conditions: &[Condition],
 ) -> Result<Option<(MinimalProblem, Vec<OpenedTriangle>)>, MinimalError> {
-    let angles = geometry::face_angles(mesh, pos);
-    let mut opened = Vec::new();
-    let mut apex_used = vec![false; mesh.n_vertices()];
-    let mut removed = vec![false; mesh.n_faces()];
-    for f in mesh.faces() {
-        let corners = mesh.face_vertices(f);
-        let edges = mesh.face_edges(f);
-        let boundary: Vec<usize> = (0..3)
-            .filter(|&k| mesh.is_boundary_edge(edges[k]))
-            .collect();
-        if boundary.len() != 1 {
-            continue;
-        }
-        // The corner opposite the boundary edge.
-        let Some(k) = (0..3).find(|&k| {
-            let e = mesh.edge_vertices(edges[boundary[0]]);
-            !e.contains(&corners[k])
-        }) else {
-            continue;
-        };
-        let apex = corners[k];
-        let angle = angles[f][k];
-        // (False for a NaN angle of a degenerate triangle, which is left to the solver's error.)
-        let collapsed = angle >= COLLAPSED_APEX_ANGLE;
-        if !collapsed
-            || mesh.is_boundary_vertex(apex)
-            || apex_used[apex.idx()]
-            || matches!(conditions[apex.idx()], Condition::Fixed(_))
-        {
-            continue;
-        }
-        apex_used[apex.idx()] = true;
-        removed[f.idx()] = true;
-        opened.push(OpenedTriangle {
-            edge: [corners[(k + 1) % 3], corners[(k + 2) % 3]],
-            apex,
-            apex_angle: angle,
-        });
-    }
+    let opened = collapsed_triangles(mesh, pos, conditions);
     if opened.is_empty() {
         return Ok(None);
     }
+    let removed: std::collections::HashSet<FaceId> = opened.iter().map(|o| o.face).collect();
     let mut positions = pos.clone();
     let mut conds = conditions.to_vec();
     for o in &opened {
@@ -121,7 +137,7 @@ pub fn open_collapsed_triangles(
     }
     let triangles: Vec<[u32; 3]> = mesh
         .faces()
-        .filter(|f| !removed[f.idx()])
+        .filter(|f| !removed.contains(f))
         .map(|f| mesh.face_vertices(f).map(|v| v.0))
         .collect();
     let opened_mesh = SurfaceMesh::from_triangles(mesh.n_vertices(), &triangles)

@@ -45,7 +45,8 @@
 //! when the minimisation presses an interior vertex onto a boundary edge of its triangle (angle
 //! there ≥ 175°), that triangle is *opened* ([`open_collapsed_triangles`]): the vertex joins
 //! the boundary polygon on the edge's chord, and the solve continues on that connectivity with
-//! the level's convergence test.
+//! the level's convergence test. This is checked when the level ends and when Newton crawls on
+//! a Delaunay mesh.
 //!
 //! **Damping and line search.** Near a discrete minimal surface the tangential directions make
 //! the Hessian slightly indefinite; μ is doubled (not multiplied by 10) until the factorisation
@@ -64,7 +65,7 @@ use faer::MatMut;
 use glam::DMat3;
 use rayon::prelude::*;
 
-use super::boundary_collapse::open_collapsed_triangles;
+use super::boundary_collapse::{collapsed_triangles, open_collapsed_triangles};
 use super::mean_curvature::{check_positions, vertex_normals};
 use super::pinkall_polthier::{
     check_degenerate, free_gradient_norm, tangent_basis, MinimalProblem, MinimalResult,
@@ -1145,6 +1146,15 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
         {
             break Ok(NewtonEnd::NeedsFlip);
         }
+        // Crawling because a boundary triangle is collapsing onto its boundary edge, which no
+        // flip removes: end the connectivity here, so that the level opens it.
+        if damped >= CRAWL_STEPS
+            && run.settings.delaunay_flips
+            && !run.converged()
+            && !collapsed_triangles(mesh, &run.m, &run.problem.conditions).is_empty()
+        {
+            break Ok(NewtonEnd::NeedsOpening);
+        }
     };
     run.newton_seconds += t0.elapsed().as_secs_f64();
     result
@@ -1306,6 +1316,9 @@ enum NewtonEnd {
     Done(Option<StopReason>),
     /// Crawling on a non-Delaunay connectivity: flip and restart.
     NeedsFlip,
+    /// Crawling on a Delaunay connectivity with a boundary triangle collapsing onto its
+    /// boundary edge: open it ([`solve_level`]).
+    NeedsOpening,
 }
 
 /// Consecutive damped Newton steps after which a non-Delaunay connectivity is flipped.
@@ -1387,9 +1400,12 @@ const MAX_OPENING_ROUNDS: usize = 3;
 /// One level: [`solve_connectivity`], and with `settings.delaunay_flips`, when the surface it
 /// ends on has a boundary triangle collapsed onto its boundary edge
 /// ([`open_collapsed_triangles`]), that triangle opened and the solve continued on the opened
-/// connectivity, up to [`MAX_OPENING_ROUNDS`] times. The continuation keeps the level's
-/// convergence test: its tolerance is scaled so that it stops at the same free gradient norm,
-/// and the result's ratios are relative to the level's initial surface.
+/// connectivity, up to [`MAX_OPENING_ROUNDS`] times. [`solve_connectivity`] ends early for it
+/// when Newton crawls (three damped steps in a row) on a Delaunay mesh with such a triangle.
+/// The continuation keeps the level's convergence test: its tolerance is scaled so that it
+/// stops at the same free gradient norm, and the result's ratios are relative to the level's
+/// initial surface. It starts with Newton, since the opening perturbs a surface that was
+/// already in Newton's range only locally.
 fn solve_level<'a>(
     problem: &'a MinimalProblem,
     settings: &'a MinimalSettings,
@@ -1420,7 +1436,14 @@ fn solve_level<'a>(
         let continued = MinimalSettings {
             max_iterations: settings.max_iterations - offset,
             tolerance: settings.tolerance * scale,
-            switch_ratio: settings.switch_ratio * scale,
+            // The surface was in Newton's range before the opening, which perturbs it only
+            // locally: Newton from the start (a switch ratio of 1), not Pinkall–Polthier steps
+            // until they stall.
+            switch_ratio: if settings.newton {
+                1.0
+            } else {
+                settings.switch_ratio * scale
+            },
             refinement_levels: 0,
             ..settings.clone()
         };
@@ -1516,6 +1539,10 @@ fn solve_connectivity<'a>(
             };
             match end {
                 NewtonEnd::NeedsFlip => continue,
+                NewtonEnd::NeedsOpening => {
+                    stop = Some(StopReason::BoundaryCollapse);
+                    break;
+                }
                 NewtonEnd::Done(s) => stop = s,
             }
             // Converged onto a sliver on a non-Delaunay connectivity: flip and solve on.

@@ -384,6 +384,11 @@ pub enum StopReason {
     /// triangle has collapsed (against the boundary, where no edge flip can remove it); the
     /// result holds the last surface.
     Indefinite,
+    /// Newton crawled while a boundary triangle collapsed onto its boundary edge, and the
+    /// level had already opened such triangles as often as it may (three rounds; see
+    /// [`open_collapsed_triangles`](super::boundary_collapse::open_collapsed_triangles)). Without
+    /// `delaunay_flips` no triangle is opened and Newton crawls on instead.
+    BoundaryCollapse,
 }
 
 /// The outcome of a minimal-surface computation.
