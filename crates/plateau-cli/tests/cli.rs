@@ -329,6 +329,9 @@ fn default_solve_converges_and_writes_every_output() {
     assert!((smooth - 5.991_796_975_8).abs() < 1e-9, "{smooth}");
     assert!((area - smooth).abs() < 5e-3, "{area} vs {smooth}");
     assert_eq!(r["area_increases"], 0);
+    // The catenoid's cylinder triangulation stays Delaunay, and nothing collapsed.
+    assert_eq!(r["non_delaunay_edges"], 0);
+    assert_eq!(r["opened_boundary_triangles"], 0);
     let areas: Vec<f64> = r["history"]
         .as_array()
         .unwrap()

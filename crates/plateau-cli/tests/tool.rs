@@ -421,6 +421,9 @@ fn a_run_resumes_after_opening_a_collapsed_boundary_triangle() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("note: opened 2 boundary triangle(s)"));
     let r_full = report(&full);
     assert_eq!(r_full["opened_boundary_triangles"], 2);
+    // Newton converged on a connectivity with a few edges that are not Delaunay (the report
+    // counts them; no flip is done after convergence unless a triangle is a sliver).
+    assert!(r_full["non_delaunay_edges"].as_u64().is_some());
     assert_eq!(r_full["faces"], 39 * 4 * 2 - 2);
     let k = r_full["iterations"].as_u64().unwrap();
 

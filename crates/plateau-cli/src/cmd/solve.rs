@@ -49,6 +49,10 @@ struct Setup {
 /// A final triangle angle below this (radians, 1°) is reported as a warning after the summary.
 const NEAR_DEGENERATE_ANGLE: f64 = std::f64::consts::PI / 180.0;
 
+/// Opposite-angle excess over π (radians) above which the report counts an edge as not Delaunay,
+/// the tolerance of the solver's own flip check.
+const NON_DELAUNAY_TOLERANCE: f64 = 1e-3;
+
 /// Reads (or, without a file, builds the default) problem and its initial surface.
 fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
     let (problem, base, file) = match &a.problem {
@@ -552,6 +556,7 @@ fn report(
             "seconds": l.seconds,
         })).collect::<Vec<_>>(),
         "min_angle_degrees": geometry::min_angle(mesh, &r.positions).map(f64::to_degrees),
+        "non_delaunay_edges": geometry::non_delaunay_edges(mesh, &r.positions, NON_DELAUNAY_TOLERANCE).len(),
         "conventions": {
             "area_gradient": "∇area at a vertex (Polthier eq. 3.3/3.8), the integrated mean curvature vector of Def. 46; it scales like length",
             "conformal_energy": "E_D(F_i) − area(M_{i+1}) of the last Pinkall–Polthier step (Def. 53), ≥ 0 by Cor. 54",
@@ -559,6 +564,8 @@ fn report(
             "lagrange_multiplier": "λ = ⟨P∇area, P∇vol⟩ / |P∇vol|² (Polthier eq. 3.3, 3.5; P the admissible projection), so ∇area = λ ∇vol at a critical point; λ = 2/R on a round sphere of radius R (= 2H)",
             "mean_curvature": "H = λ/2, the mean of the principal curvatures: 1/R on a round sphere of radius R, positive where the surface bulges towards its outward (face-orientation) normal",
             "max_area_gradient": "for a volume-constrained problem, max over vertices of |P(∇area − λ∇vol)|",
+            "non_delaunay_edges": "interior edges whose two opposite angles sum to more than π + 1e-3 rad (a negative cotan weight, eq. 2.7): 0 on a Delaunay mesh",
+            "opened_boundary_triangles": "boundary triangles removed because their interior vertex had been pressed onto their boundary edge (angle there ≥ 175°); that vertex now lies on the boundary polygon, fixed on the edge's chord",
         },
         "outputs": {
             "surface": formats.iter().map(|f| format!("surface.{}", f.extension())).collect::<Vec<_>>(),
