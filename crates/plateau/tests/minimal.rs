@@ -719,6 +719,44 @@ fn newton_crawling_onto_a_collapsing_boundary_triangle_opens_it_without_waiting(
 }
 
 #[test]
+fn flipping_after_convergence_reaches_a_lower_critical_point_on_a_more_delaunay_mesh() {
+    // The helicoid example on a 39 × 4 grid converges on a connectivity with edges that are not
+    // Delaunay (opposite angles above π). With `delaunay_at_convergence` the level flips them and
+    // solves on: another critical point of the area, lower, on a mesh closer to Delaunay.
+    let (problem, s) = helicoid_example_on_grid(39, 4);
+    let p = minimal_problem(&s);
+    let plain = MinimalSettings {
+        max_iterations: problem.solver.max_iterations,
+        tolerance: problem.solver.tolerance,
+        ..Default::default()
+    };
+    let flipping = MinimalSettings {
+        delaunay_at_convergence: true,
+        ..plain.clone()
+    };
+    let (a, b) = (
+        solve_minimal(&p, &plain).unwrap(),
+        solve_minimal(&p, &flipping).unwrap(),
+    );
+    assert!(a.converged && b.converged);
+    let bad = |r: &plateau::minimal::MinimalResult| {
+        geometry::non_delaunay_edges(&r.mesh, &r.positions, 1e-3).len()
+    };
+    assert!(
+        bad(&a) > 0,
+        "the plain run ends on a Delaunay mesh: nothing to test"
+    );
+    assert!(bad(&b) < bad(&a), "{} vs {}", bad(&b), bad(&a));
+    assert!(
+        b.final_area < a.final_area - 1e-5 * a.final_area,
+        "{} vs {}",
+        b.final_area,
+        a.final_area
+    );
+    assert!(b.gradient_ratio <= 1e-10 && b.area_increases.is_empty());
+}
+
+#[test]
 fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
     // The same helicoid without edge flips (and so without opening collapsed boundary
     // triangles): a triangle collapses against a fixed boundary edge (smallest angle ~1e-8°) and

@@ -398,6 +398,22 @@ fn solver_and_output_ranges() {
     assert_invalid(&e, "constraint.volume", Some(5), "> 0");
     let e = err(&format!("{BASE}[refinement]\nlevels = 20\n"));
     assert_invalid(&e, "refinement.levels", Some(5), "between 0");
+    let e = err(&format!(
+        "{BASE}[refinement]\ndelaunay_at_convergence = 1\n"
+    ));
+    assert!(e.to_string().contains("line 5"), "{e}");
+    // The switch parses; it is off unless set.
+    let on = Problem::from_toml_str(&format!(
+        "{BASE}[refinement]\ndelaunay_at_convergence = true\n"
+    ))
+    .unwrap();
+    assert!(on.refinement.delaunay_at_convergence);
+    assert!(
+        !Problem::from_toml_str(BASE)
+            .unwrap()
+            .refinement
+            .delaunay_at_convergence
+    );
 }
 
 #[test]

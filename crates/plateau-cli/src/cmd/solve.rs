@@ -121,6 +121,7 @@ fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
             MinimalSettings::default().switch_ratio
         },
         delaunay_flips: problem.refinement.delaunay_flips,
+        delaunay_at_convergence: problem.refinement.delaunay_at_convergence,
         refinement_levels: problem.refinement.levels,
         ..MinimalSettings::default()
     };

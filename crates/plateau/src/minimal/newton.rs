@@ -1545,12 +1545,15 @@ fn solve_connectivity<'a>(
                 }
                 NewtonEnd::Done(s) => stop = s,
             }
-            // Converged onto a sliver on a non-Delaunay connectivity: flip and solve on.
+            // Converged onto a sliver on a non-Delaunay connectivity (or, if asked, onto any
+            // non-Delaunay connectivity): flip and solve on.
             if settings.delaunay_flips
                 && run.converged()
                 && sliver_rounds < MAX_SLIVER_ROUNDS
                 && run.iterations() < settings.max_iterations
-                && has_sliver(&run.mesh, &run.m)
+                && (has_sliver(&run.mesh, &run.m)
+                    || settings.delaunay_at_convergence
+                        && !geometry::is_delaunay(&run.mesh, &run.m, FLIP_CHECK_TOLERANCE))
             {
                 sliver_rounds += 1;
                 if run.flip()? > 0 {

@@ -235,6 +235,13 @@ pub struct MinimalSettings {
     /// ([`open_collapsed_triangles`](super::boundary_collapse::open_collapsed_triangles)), the
     /// one collapse a flip cannot remove.
     pub delaunay_flips: bool,
+    /// With `delaunay_flips`: when Newton converges on a connectivity that is not Delaunay (an
+    /// edge whose opposite angles exceed π by 1e-3), flip and solve on, at most three times
+    /// per level (the rounds the sliver rule uses too), so that the result is a critical point
+    /// on a Delaunay mesh where those rounds suffice. Off by default: on flip-heavy problems it
+    /// lowers the area by 1e-6–1e-4 relative for 50–80% more iterations
+    /// (`benches/results/2026-12-20-boundary-collapse.md`).
+    pub delaunay_at_convergence: bool,
     /// Uniform 1-to-4 refinements in the coarse-to-fine schedule of
     /// [`solve_minimal_schedule`](super::solve_minimal_schedule): solve, refine, solve, … with
     /// this many refinements (0: a single solve).
@@ -272,6 +279,7 @@ impl Default for MinimalSettings {
             stall_steps: 5,
             initial_damping: 1e-6,
             delaunay_flips: true,
+            delaunay_at_convergence: false,
             refinement_levels: 0,
             newton_ordering: NewtonOrdering::Auto,
         }

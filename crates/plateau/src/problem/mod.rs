@@ -178,6 +178,9 @@ pub struct Refinement {
     pub levels: u32,
     /// Whether to restore the Delaunay property by edge flips between levels (default true).
     pub delaunay_flips: bool,
+    /// Whether to flip and solve on when a level converges on a non-Delaunay connectivity
+    /// (default false; see `MinimalSettings::delaunay_at_convergence`).
+    pub delaunay_at_convergence: bool,
 }
 
 impl Default for Refinement {
@@ -185,6 +188,7 @@ impl Default for Refinement {
         Refinement {
             levels: 0,
             delaunay_flips: true,
+            delaunay_at_convergence: false,
         }
     }
 }

@@ -92,6 +92,7 @@ struct RawSolver {
 struct RawRefinement {
     levels: Option<S<i64>>,
     delaunay_flips: Option<S<bool>>,
+    delaunay_at_convergence: Option<S<bool>>,
 }
 
 #[derive(Deserialize)]
@@ -260,6 +261,9 @@ pub(super) fn parse(src: &str) -> Result<Problem, ProblemError> {
         }
         if let Some(f) = r.delaunay_flips {
             refinement.delaunay_flips = *f.get_ref();
+        }
+        if let Some(f) = r.delaunay_at_convergence {
+            refinement.delaunay_at_convergence = *f.get_ref();
         }
     }
 
