@@ -20,8 +20,10 @@ Usage:
                  vertices are pressed onto boundary edges: an error until 2026-12-20, then
                  "not converged" (Newton's system indefinite at every damping), since
                  2026-12-20 converged after opening those triangles                (~1 min)
-  --plateau      a binary, optionally with environment variables for its runs; repeat to compare
-                 (default: target/release/plateau, built if missing).
+  --plateau      a binary, optionally with environment variables for its runs and, written
+                 @key=value, keys added to the [refinement] table of its problems (e.g.
+                 BIN:@delaunay_at_convergence=true; the examples are run as they are); repeat to
+                 compare (default: target/release/plateau, built if missing).
   --out          also write the per-run lines there (tab-separated).
 """
 
@@ -124,21 +126,26 @@ def main():
     binaries = []
     for spec in a.plateau or [str(ROOT / "target" / "release" / "plateau")]:
         path, _, envs = spec.partition(":")
-        env = dict(kv.split("=", 1) for kv in envs.split(",") if kv)
-        binaries.append((spec, str(pathlib.Path(path).resolve()), env))
+        items = [kv for kv in envs.split(",") if kv]
+        env = dict(kv.split("=", 1) for kv in items if not kv.startswith("@"))
+        extra = "".join(
+            f"{k} = {v}\n" for k, v in (kv[1:].split("=", 1) for kv in items if kv.startswith("@"))
+        )
+        binaries.append((spec, str(pathlib.Path(path).resolve()), env, extra))
     if not a.plateau and not pathlib.Path(binaries[0][1]).exists():
         subprocess.run(["cargo", "build", "-q", "--release", "-p", "plateau-cli"], cwd=ROOT, check=True)
-    results = {spec: {} for spec, _, _ in binaries}
+    results = {spec: {} for spec, _, _, _ in binaries}
     lines = []
     with tempfile.TemporaryDirectory() as tmp:
         work = pathlib.Path(tmp)
         for name, src in problems(a.set):
-            if isinstance(src, pathlib.Path):
-                problem = src  # an example as it is (it may name a mesh beside it)
-            else:
-                problem = work / f"{name}.toml"
-                problem.write_text(src)
-            for spec, path, env in binaries:
+            for spec, path, env, extra in binaries:
+                if isinstance(src, pathlib.Path):
+                    problem = src  # an example as it is (it may name a mesh beside it)
+                else:
+                    problem = work / f"{name}.toml"
+                    # The generated problems end with their [refinement] table.
+                    problem.write_text(src + extra)
                 r = run(path, env, problem, work)
                 results[spec][name] = r
                 if "error" in r:
@@ -155,7 +162,7 @@ def main():
         pathlib.Path(a.out).write_text(header + "\n" + "\n".join(lines) + "\n")
     first = binaries[0][0]
     print(f"\nsummary ({len(results[first])} problems; area compared with {first}):")
-    for spec, _, _ in binaries:
+    for spec, _, _, _ in binaries:
         rs = results[spec]
         ok = {k: v for k, v in rs.items() if "error" not in v}
         angles = [v["min_angle_degrees"] for v in ok.values()]
