@@ -17,6 +17,7 @@ steps from the mesh (printing the area after each, to check the two against each
 times REPS steps from that iterate. Prints one JSON object.
 """
 import json
+import os
 import sys
 import time
 from importlib.metadata import version
@@ -94,7 +95,8 @@ def main():
         areas.append(area(V, F))
     out = {"impl": "python", "vertices": len(V), "libigl": version("libigl"),
            "scikit-sparse": version("scikit-sparse"),
-           "areas": [f"{a:.17e}" for a in areas], "reps": reps}
+           "areas": [f"{a:.17e}" for a in areas], "reps": reps,
+           "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS")}
     rows = {False: [], True: []}
     for _ in range(reps):
         for reuse in (False, True):  # interleaved, so a change of machine load hits both alike
