@@ -333,6 +333,18 @@ fn report(dir: &Path) -> serde_json::Value {
     read_json(&dir.join("report.json"))
 }
 
+/// `examples/problems/NAME.toml` with `from` replaced by `to`, written into `dir`.
+fn example_variant(dir: &Path, name: &str, from: &str, to: &str) -> std::path::PathBuf {
+    let src = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/problems/{name}.toml")),
+    )
+    .unwrap();
+    assert!(src.contains(from), "{name}.toml changed");
+    let problem = dir.join(format!("{name}-variant.toml"));
+    std::fs::write(&problem, src.replace(from, to)).unwrap();
+    problem
+}
+
 #[test]
 fn an_interrupted_run_resumes_to_the_area_of_an_uninterrupted_one() {
     let dir = tempfile::tempdir().unwrap();
@@ -407,14 +419,7 @@ fn a_run_resumes_after_opening_a_collapsed_boundary_triangle() {
     // the solver opens those triangles (one face fewer each, the vertex on the boundary). A run
     // stopped after that resumes from its checkpoint to the uninterrupted run's area.
     let dir = tempfile::tempdir().unwrap();
-    let src = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems/helicoid.toml"),
-    )
-    .unwrap();
-    let grid = src.replace("ns = 8, nt = 32", "ns = 4, nt = 39");
-    assert_ne!(grid, src);
-    let problem = dir.path().join("h39.toml");
-    std::fs::write(&problem, grid).unwrap();
+    let problem = example_variant(dir.path(), "helicoid", "ns = 8, nt = 32", "ns = 4, nt = 39");
     let full = dir.path().join("full");
     let out = plateau(&["solve", s(&problem), "--out", s(&full)]);
     assert_eq!(out.status.code(), Some(0));
@@ -504,14 +509,7 @@ fn ctrl_c_writes_the_surface_and_report_and_says_interrupted() {
     // A finer catenoid problem (16k vertices, a few seconds), stopped by SIGINT after its first
     // checkpoint.
     let dir = tempfile::tempdir().unwrap();
-    let src = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems/catenoid.toml"),
-    )
-    .unwrap();
-    let fine = src.replace("m = 64, n = 16", "m = 256, n = 64");
-    assert_ne!(fine, src);
-    let problem = dir.path().join("fine.toml");
-    std::fs::write(&problem, fine).unwrap();
+    let problem = example_variant(dir.path(), "catenoid", "m = 64, n = 16", "m = 256, n = 64");
     let out = dir.path().join("run");
     let mut child = Command::new(env!("CARGO_BIN_EXE_plateau"))
         .args([

@@ -1458,28 +1458,14 @@ fn solve_level<'a>(
             },
         )?;
         for h in &mut r.history {
-            h.iteration += offset;
             h.gradient_ratio *= 1.0 / scale;
         }
-        let mut history = std::mem::take(&mut result.history);
-        history.append(&mut r.history);
-        r.history = history;
-        r.iterations = r.history.len();
-        r.initial_area = result.initial_area;
         r.initial_gradient_norm = g0;
         if g0 > 0.0 {
             r.gradient_ratio = r.final_gradient_norm / g0;
         }
-        r.flips += result.flips;
-        r.opened_triangles = result.opened_triangles + triangles.len();
-        r.pinkall_polthier_seconds += result.pinkall_polthier_seconds;
-        r.newton_seconds += result.newton_seconds;
-        let mut increases = std::mem::take(&mut result.area_increases);
-        increases.extend(r.area_increases.drain(..).map(|mut a| {
-            a.iteration += offset;
-            a
-        }));
-        r.area_increases = increases;
+        r.opened_triangles += triangles.len();
+        let mut r = continue_result(&mut result, r);
         let (before, after) = (&result.levels[0], &mut r.levels[0]);
         after.iterations += before.iterations;
         after.flips += before.flips;
@@ -1488,6 +1474,33 @@ fn solve_level<'a>(
         result = r;
     }
     Ok(result)
+}
+
+/// `later`, a solve that continued from `earlier`'s last surface, as the continuation of
+/// `earlier`: iterations renumbered after `earlier`'s, histories, area increases, flips, opened
+/// triangles and phase times joined, the initial area `earlier`'s. The levels are left to the
+/// caller.
+fn continue_result(earlier: &mut MinimalResult, mut later: MinimalResult) -> MinimalResult {
+    let offset = earlier.iterations;
+    for h in &mut later.history {
+        h.iteration += offset;
+    }
+    let mut history = std::mem::take(&mut earlier.history);
+    history.append(&mut later.history);
+    later.history = history;
+    later.iterations = later.history.len();
+    later.initial_area = earlier.initial_area;
+    later.flips += earlier.flips;
+    later.opened_triangles += earlier.opened_triangles;
+    later.pinkall_polthier_seconds += earlier.pinkall_polthier_seconds;
+    later.newton_seconds += earlier.newton_seconds;
+    let mut increases = std::mem::take(&mut earlier.area_increases);
+    increases.extend(later.area_increases.drain(..).map(|mut a| {
+        a.iteration += offset;
+        a
+    }));
+    later.area_increases = increases;
+    later
 }
 
 /// Pinkall–Polthier, flips, Newton, on the problem's mesh (edge flips change it, nothing else).
@@ -1608,7 +1621,7 @@ pub fn solve_minimal_schedule<'a>(
             max_iterations: settings.max_iterations - offset,
             ..settings.clone()
         };
-        let mut r = solve_level(
+        let r = solve_level(
             &fine,
             &level_settings,
             |h: &IterationRecord, mesh: &SurfaceMesh, pos: &Positions| {
@@ -1617,24 +1630,7 @@ pub fn solve_minimal_schedule<'a>(
                 observer(&h, mesh, pos)
             },
         )?;
-        for h in &mut r.history {
-            h.iteration += offset;
-        }
-        let mut history = std::mem::take(&mut result.history);
-        history.append(&mut r.history);
-        r.history = history;
-        r.iterations = r.history.len();
-        r.initial_area = result.initial_area;
-        r.flips += result.flips;
-        r.opened_triangles += result.opened_triangles;
-        r.pinkall_polthier_seconds += result.pinkall_polthier_seconds;
-        r.newton_seconds += result.newton_seconds;
-        let mut increases = std::mem::take(&mut result.area_increases);
-        increases.extend(r.area_increases.drain(..).map(|mut a| {
-            a.iteration += offset;
-            a
-        }));
-        r.area_increases = increases;
+        let mut r = continue_result(&mut result, r);
         let mut levels = std::mem::take(&mut result.levels);
         let mut this = r.levels[0].clone();
         this.level = level;
