@@ -42,11 +42,13 @@ pub struct OpenedTriangle {
 }
 
 /// The condition of a vertex placed on the boundary edge between vertices with conditions `a`
-/// and `b` (the rule of [`refine_midpoints`](super::refine_midpoints)): fixed where it is if
-/// either end is fixed or the two disagree, else their common line or plane.
+/// and `b`, by the rule of [`refine_midpoints`](super::refine_midpoints): fixed where it is
+/// between two fixed vertices; the other end's line or plane next to a fixed one (a corner);
+/// their common one if they agree; fixed where it is otherwise.
 fn edge_condition(a: Condition, b: Condition, at: geometry::DVec3) -> Condition {
     match (a, b) {
-        (Condition::Fixed(_), _) | (_, Condition::Fixed(_)) => Condition::Fixed(at),
+        (Condition::Fixed(_), Condition::Fixed(_)) => Condition::Fixed(at),
+        (Condition::Fixed(_), c) | (c, Condition::Fixed(_)) => c,
         (a, b) if a == b => a,
         _ => Condition::Fixed(at),
     }
@@ -246,6 +248,20 @@ mod tests {
         assert_eq!(again, p.conditions);
         // On the problem's own connectivity nothing changes.
         assert_eq!(conditions_after_opening(&mesh, &conds, &mesh, &pos), conds);
+    }
+
+    #[test]
+    fn next_to_a_fixed_corner_the_apex_slides_on_the_other_end_s_line() {
+        let (mesh, pos, mut conds) = square(1e-4);
+        let line = Condition::OnLine {
+            point: DVec3::ZERO,
+            direction: DVec3::X,
+        };
+        conds[1] = line;
+        let (p, _) = open_collapsed_triangles(&mesh, &pos, &conds)
+            .unwrap()
+            .unwrap();
+        assert_eq!(p.conditions[4], line);
     }
 
     #[test]
