@@ -174,6 +174,32 @@ fn the_readme_main_job_shows_a_discrete_minimal_catenoid() {
 }
 
 #[test]
+fn info_counts_the_edges_that_are_not_delaunay() {
+    // A thin rhombus split along its long diagonal: the two angles opposite the diagonal are
+    // 2·atan(1/0.2) ≈ 157.4° each, so that edge is not Delaunay; split along the short one it is.
+    let dir = tempfile::tempdir().unwrap();
+    let v = "v 0 0 0\nv 2 0 0\nv 1 0.2 0\nv 1 -0.2 0\n";
+    for (name, faces, bad) in [
+        ("long.obj", "f 1 2 3\nf 2 1 4\n", 1),
+        ("short.obj", "f 1 4 3\nf 2 3 4\n", 0),
+    ] {
+        let f = dir.path().join(name);
+        std::fs::write(&f, format!("{v}{faces}")).unwrap();
+        assert_eq!(info(&f)["non_delaunay_edges"], bad, "{name}");
+    }
+    let s = dir.path().join("sphere.obj");
+    ok(&[
+        "generate",
+        "icosphere",
+        "--level",
+        "2",
+        "-o",
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(info(&s)["non_delaunay_edges"], 0);
+}
+
+#[test]
 fn operator_exports_matrix_market_with_the_documented_sign_and_indexing() {
     use plateau::linalg::matrix_market::read_matrix_market;
     let dir = tempfile::tempdir().unwrap();

@@ -41,6 +41,9 @@ pub struct Info {
     /// Longest edge (mesh size h).
     pub mesh_size: Option<f64>,
     pub degenerate_faces: Option<usize>,
+    /// Interior edges whose opposite angles sum to more than π + 1e-3 (a negative cotan weight,
+    /// Polthier eq. (2.7)): 0 on a Delaunay mesh.
+    pub non_delaunay_edges: Option<usize>,
     /// Largest norm of the area gradient (the integrated mean curvature vector, Polthier Def. 46)
     /// over interior vertices: zero for a discrete minimal surface.
     pub max_interior_area_gradient: Option<f64>,
@@ -86,6 +89,7 @@ pub fn analyse(file: &str, buf: MeshBuffers) -> Info {
         min_angle_degrees: None,
         mesh_size: None,
         degenerate_faces: None,
+        non_delaunay_edges: None,
         max_interior_area_gradient: None,
         bounding_box: bounding_box(&buf.positions),
         problem: None,
@@ -172,6 +176,8 @@ fn fill(info: &mut Info, mesh: &SurfaceMesh, pos: &Positions) {
     info.mesh_size = Some(geometry::mesh_size(mesh, pos));
     info.degenerate_faces =
         Some(geometry::degenerate_faces(mesh, pos, geometry::DEGENERATE_TOLERANCE).len());
+    info.non_delaunay_edges =
+        Some(geometry::non_delaunay_edges(mesh, pos, geometry::NON_DELAUNAY_TOLERANCE).len());
     let grad = geometry::area_gradient(mesh, pos);
     info.max_interior_area_gradient = mesh
         .vertices()
@@ -296,6 +302,11 @@ fn write_text(out: &mut impl Write, i: &Info) -> std::io::Result<()> {
         out,
         "degenerate faces      {}",
         opt(i.degenerate_faces.map(|d| d.to_string()))
+    )?;
+    writeln!(
+        out,
+        "non-Delaunay edges    {}",
+        opt(i.non_delaunay_edges.map(|d| d.to_string()))
     )?;
     writeln!(
         out,

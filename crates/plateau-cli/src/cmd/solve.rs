@@ -49,10 +49,6 @@ struct Setup {
 /// A final triangle angle below this (radians, 1°) is reported as a warning after the summary.
 const NEAR_DEGENERATE_ANGLE: f64 = std::f64::consts::PI / 180.0;
 
-/// Opposite-angle excess over π (radians) above which the report counts an edge as not Delaunay,
-/// the tolerance of the solver's own flip check.
-const NON_DELAUNAY_TOLERANCE: f64 = 1e-3;
-
 /// Reads (or, without a file, builds the default) problem and its initial surface.
 fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
     let (problem, base, file) = match &a.problem {
@@ -557,7 +553,7 @@ fn report(
             "seconds": l.seconds,
         })).collect::<Vec<_>>(),
         "min_angle_degrees": geometry::min_angle(mesh, &r.positions).map(f64::to_degrees),
-        "non_delaunay_edges": geometry::non_delaunay_edges(mesh, &r.positions, NON_DELAUNAY_TOLERANCE).len(),
+        "non_delaunay_edges": geometry::non_delaunay_edges(mesh, &r.positions, geometry::NON_DELAUNAY_TOLERANCE).len(),
         "conventions": {
             "area_gradient": "∇area at a vertex (Polthier eq. 3.3/3.8), the integrated mean curvature vector of Def. 46; it scales like length",
             "conformal_energy": "E_D(F_i) − area(M_{i+1}) of the last Pinkall–Polthier step (Def. 53), ≥ 0 by Cor. 54",

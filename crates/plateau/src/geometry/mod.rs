@@ -20,7 +20,7 @@ pub mod symmetry;
 pub use measures::*;
 pub use quality::{
     delaunay_flips, edge_opposite_angle_sums, is_delaunay, non_delaunay_edges, subdivide_positions,
-    DelaunayFlips,
+    DelaunayFlips, NON_DELAUNAY_TOLERANCE,
 };
 
 use crate::mesh::VertexData;

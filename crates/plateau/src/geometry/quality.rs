@@ -50,6 +50,11 @@ pub fn non_delaunay_edges(
         .collect()
 }
 
+/// The opposite-angle excess over π (radians) above which an edge counts as not Delaunay in
+/// reports (`plateau info`, `plateau solve`) and in the Newton solver's flip checks: large
+/// enough that the right angles of a split rectangle or grid (excess 0 up to round-off) pass.
+pub const NON_DELAUNAY_TOLERANCE: f64 = 1e-3;
+
 /// Whether no interior edge's opposite angles sum to more than π + `tol` (radians), i.e.
 /// [`non_delaunay_edges`] is empty.
 pub fn is_delaunay(mesh: &SurfaceMesh, pos: &Positions, tol: f64) -> bool {

@@ -1326,7 +1326,7 @@ const CRAWL_STEPS: usize = 3;
 
 /// Opposite-angle excess over π (radians) that counts as non-Delaunay for that check; flips
 /// themselves use the solver's flip tolerance.
-const FLIP_CHECK_TOLERANCE: f64 = 1e-3;
+const FLIP_CHECK_TOLERANCE: f64 = geometry::NON_DELAUNAY_TOLERANCE;
 
 /// Solves a discrete minimal surface problem (Polthier Definition 47): Pinkall–Polthier steps
 /// (Algorithm 55) while they make progress, then damped Newton steps on the area with its exact
