@@ -23,6 +23,7 @@ fn icosphere_info_reports_sphere_topology() {
     ]);
     let j = info(&f);
     assert_eq!(j["vertices"], 162);
+    assert_eq!(j["non_delaunay_edges"], 0);
     assert_eq!(j["edges"], 480);
     assert_eq!(j["faces"], 320);
     assert_eq!(j["euler_characteristic"], 2);
@@ -187,16 +188,6 @@ fn info_counts_the_edges_that_are_not_delaunay() {
         std::fs::write(&f, format!("{v}{faces}")).unwrap();
         assert_eq!(info(&f)["non_delaunay_edges"], bad, "{name}");
     }
-    let s = dir.path().join("sphere.obj");
-    ok(&[
-        "generate",
-        "icosphere",
-        "--level",
-        "2",
-        "-o",
-        s.to_str().unwrap(),
-    ]);
-    assert_eq!(info(&s)["non_delaunay_edges"], 0);
 }
 
 #[test]
