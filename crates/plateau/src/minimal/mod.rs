@@ -8,6 +8,8 @@
 //!   Corollary 54 and Proposition 56;
 //! - [`newton`]: a Newton finish on the area functional with its exact Hessian, and
 //!   [`solve_minimal`], which runs the Pinkall–Polthier phase and then Newton;
+//! - [`boundary_collapse`]: opening boundary triangles whose interior vertex the minimisation
+//!   pressed onto their boundary edge, the one collapse an edge flip cannot remove;
 //! - [`conjugate_surface`](mod@conjugate_surface): the conjugate minimal surface by Algorithm 61,
 //!   with the checks of Theorem 60 and the periods of a non-simply-connected surface;
 //! - [`symmetry_lines`]: the straightness and planarity checks of Theorem 57.4 on the conjugate;
