@@ -505,6 +505,38 @@ fn a_run_resumes_after_opening_a_collapsed_boundary_triangle() {
 }
 
 #[test]
+fn circles_too_far_apart_for_a_catenoid_end_not_converged_with_the_neck_pinched() {
+    // Two unit circles at z = ±0.7: a·cosh(0.7/a) = 1 has no solution (the catenoid exists up to
+    // a half-distance of 0.6627), so the annulus has no minimal surface to converge to. The
+    // neck collapses towards the two disks (Goldschmidt's solution), and the run must say so
+    // instead of reporting convergence: not converged, the smallest angle warned about, the
+    // area close to that of the two inscribed 64-gons, 64·sin(2π/64).
+    let dir = tempfile::tempdir().unwrap();
+    // Every 0.5 of the example is a circle's or the cylinder's height.
+    let problem = example_variant(dir.path(), "catenoid", "0.5", "0.7");
+    let out_dir = dir.path().join("out");
+    let out = plateau(&["solve", s(&problem), "--out", s(&out_dir)]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("NOT converged"), "{stderr}");
+    assert!(
+        stderr.contains("warning: the smallest triangle angle"),
+        "{stderr}"
+    );
+    let r = report(&out_dir);
+    assert_eq!(r["converged"], false);
+    let disks = 64.0 * (2.0 * std::f64::consts::PI / 64.0).sin();
+    let area = r["area"].as_f64().unwrap();
+    assert!(
+        area > disks && area < disks + 0.05,
+        "{area} vs two disks {disks}"
+    );
+    if r["gradient_ratio"].as_f64().unwrap() >= 1.0 {
+        assert!(stderr.contains("grew to"), "{stderr}");
+    }
+}
+
+#[test]
 fn ctrl_c_writes_the_surface_and_report_and_says_interrupted() {
     // A finer catenoid problem (16k vertices, a few seconds), stopped by SIGINT after its first
     // checkpoint.

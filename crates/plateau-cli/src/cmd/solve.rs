@@ -663,10 +663,17 @@ impl Logger {
                 }
                 _ => "the solver stopped",
             };
-            format!(
-                "NOT converged ({why}): the area gradient fell only to {:.3e} of its initial size",
-                r.gradient_ratio
-            )
+            if r.gradient_ratio < 1.0 {
+                format!(
+                    "NOT converged ({why}): the area gradient fell only to {:.3e} of its initial size",
+                    r.gradient_ratio
+                )
+            } else {
+                format!(
+                    "NOT converged ({why}): the area gradient grew to {:.3e} times its initial size",
+                    r.gradient_ratio
+                )
+            }
         };
         let reference = reference
             .map(|a| format!(" (smooth catenoid {a:.10})"))
