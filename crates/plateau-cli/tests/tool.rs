@@ -531,9 +531,10 @@ fn circles_too_far_apart_for_a_catenoid_end_not_converged_with_the_neck_pinched(
         area > disks && area < disks + 0.05,
         "{area} vs two disks {disks}"
     );
-    if r["gradient_ratio"].as_f64().unwrap() >= 1.0 {
-        assert!(stderr.contains("grew to"), "{stderr}");
-    }
+    // The gradient grew while the neck pinched: the summary says so and why that may be.
+    assert!(r["gradient_ratio"].as_f64().unwrap() > 1.0);
+    assert!(stderr.contains("grew to"), "{stderr}");
+    assert!(stderr.contains("pinching off"), "{stderr}");
 }
 
 #[test]

@@ -699,6 +699,19 @@ impl Logger {
             eprintln!("continue with: plateau solve … --resume {}", out.display());
         }
         if let Some(angle) = geometry::min_angle(&r.mesh, &r.positions) {
+            // (An indefinite Newton system already says that a triangle collapsed.)
+            if !r.converged
+                && r.stop != minimal::StopReason::Indefinite
+                && r.gradient_ratio > 1.0
+                && angle < NEAR_DEGENERATE_ANGLE
+            {
+                eprintln!(
+                    "hint: the area gradient grew while a triangle collapsed: the surface may be \
+                     pinching off, and the boundary may span no minimal surface of the initial \
+                     surface's topology (two coaxial unit circles more than 1.3255 apart span no \
+                     catenoid)"
+                );
+            }
             if angle < NEAR_DEGENERATE_ANGLE {
                 let degrees = angle.to_degrees();
                 let shown = if degrees >= 1e-3 {
