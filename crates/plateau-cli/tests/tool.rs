@@ -417,7 +417,7 @@ fn an_interrupted_run_resumes_to_the_area_of_an_uninterrupted_one() {
 fn a_run_resumes_after_opening_a_collapsed_boundary_triangle() {
     // The helicoid example on a 39 × 4 grid presses interior vertices onto fixed boundary edges;
     // the solver opens those triangles (one face fewer each, the vertex on the boundary). A run
-    // stopped after that resumes from its checkpoint to the uninterrupted run's area.
+    // stopped after that resumes from its checkpoint, with the opened vertices kept fixed.
     let dir = tempfile::tempdir().unwrap();
     let problem = example_variant(dir.path(), "helicoid", "ns = 8, nt = 32", "ns = 4, nt = 39");
     let full = dir.path().join("full");

@@ -493,6 +493,15 @@ fn helicoid_example_on_grid(
     (problem, s)
 }
 
+/// The default settings with the problem file's iteration limit and tolerance.
+fn solver_settings(problem: &plateau::problem::Problem) -> MinimalSettings {
+    MinimalSettings {
+        max_iterations: problem.solver.max_iterations,
+        tolerance: problem.solver.tolerance,
+        ..Default::default()
+    }
+}
+
 /// The coarse-to-fine schedule as `plateau solve` runs it: each refinement places the new
 /// boundary vertices on the problem's true curves.
 fn solve_on_curves(
@@ -616,11 +625,7 @@ fn a_triangle_collapsed_onto_the_boundary_is_opened_and_the_solve_converges() {
     // a triangle at 1e-8° and an indefinite Newton system.
     let (problem, s) = helicoid_example_on_grid(39, 4);
     let p = minimal_problem(&s);
-    let settings = MinimalSettings {
-        max_iterations: problem.solver.max_iterations,
-        tolerance: problem.solver.tolerance,
-        ..Default::default()
-    };
+    let settings = solver_settings(&problem);
     let r = solve_minimal(&p, &settings).unwrap();
     assert!(
         r.converged && r.gradient_ratio <= 1e-10,
@@ -699,9 +704,8 @@ fn newton_crawling_onto_a_collapsing_boundary_triangle_opens_it_without_waiting(
     let (problem, s) = helicoid_example_on_grid(41, 4);
     let settings = MinimalSettings {
         max_iterations: 300,
-        tolerance: problem.solver.tolerance,
         refinement_levels: 1,
-        ..Default::default()
+        ..solver_settings(&problem)
     };
     let r = solve_on_curves(&problem, &s, &settings).unwrap();
     assert!(
@@ -725,11 +729,7 @@ fn flipping_after_convergence_reaches_a_lower_critical_point_on_a_more_delaunay_
     // solves on: another critical point of the area, lower, on a mesh closer to Delaunay.
     let (problem, s) = helicoid_example_on_grid(39, 4);
     let p = minimal_problem(&s);
-    let plain = MinimalSettings {
-        max_iterations: problem.solver.max_iterations,
-        tolerance: problem.solver.tolerance,
-        ..Default::default()
-    };
+    let plain = solver_settings(&problem);
     let flipping = MinimalSettings {
         delaunay_at_convergence: true,
         ..plain.clone()
@@ -765,10 +765,8 @@ fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
     // ratio it reports.
     let (problem, s) = helicoid_example_on_grid(39, 4);
     let settings = MinimalSettings {
-        max_iterations: problem.solver.max_iterations,
-        tolerance: problem.solver.tolerance,
         delaunay_flips: false,
-        ..Default::default()
+        ..solver_settings(&problem)
     };
     let r = solve_minimal(&minimal_problem(&s), &settings)
         .expect("an indefinite Newton system is a stop reason, not an error");

@@ -562,7 +562,7 @@ fn report(
             "mean_curvature": "H = λ/2, the mean of the principal curvatures: 1/R on a round sphere of radius R, positive where the surface bulges towards its outward (face-orientation) normal",
             "max_area_gradient": "for a volume-constrained problem, max over vertices of |P(∇area − λ∇vol)|",
             "non_delaunay_edges": "interior edges whose two opposite angles sum to more than π + 1e-3 rad (a negative cotan weight, eq. 2.7): 0 on a Delaunay mesh",
-            "opened_boundary_triangles": "boundary triangles removed because their interior vertex had been pressed onto their boundary edge (angle there ≥ 175°); that vertex now lies on the boundary polygon, fixed on the edge's chord",
+            "opened_boundary_triangles": "boundary triangles removed because their interior vertex had been pressed onto their boundary edge (angle there ≥ 175°); that vertex now lies on the boundary polygon, on the edge's chord under the edge's boundary condition (fixed between two fixed vertices)",
         },
         "outputs": {
             "surface": formats.iter().map(|f| format!("surface.{}", f.extension())).collect::<Vec<_>>(),
@@ -663,17 +663,15 @@ impl Logger {
                 }
                 _ => "the solver stopped",
             };
-            if r.gradient_ratio < 1.0 {
-                format!(
-                    "NOT converged ({why}): the area gradient fell only to {:.3e} of its initial size",
-                    r.gradient_ratio
-                )
+            let (verb, of) = if r.gradient_ratio < 1.0 {
+                ("fell only to", "of")
             } else {
-                format!(
-                    "NOT converged ({why}): the area gradient grew to {:.3e} times its initial size",
-                    r.gradient_ratio
-                )
-            }
+                ("grew to", "times")
+            };
+            format!(
+                "NOT converged ({why}): the area gradient {verb} {:.3e} {of} its initial size",
+                r.gradient_ratio
+            )
         };
         let reference = reference
             .map(|a| format!(" (smooth catenoid {a:.10})"))
@@ -689,8 +687,8 @@ impl Logger {
         if r.opened_triangles > 0 {
             eprintln!(
                 "note: opened {} boundary triangle(s) whose interior vertex had been pressed onto \
-                 the boundary edge; each such vertex now lies on the boundary polygon, fixed on \
-                 the edge's chord",
+                 the boundary edge; each such vertex now lies on the boundary polygon, on the \
+                 edge's chord",
                 r.opened_triangles
             );
         }

@@ -51,10 +51,7 @@ pub fn face_angles(mesh: &SurfaceMesh, pos: &Positions) -> FaceData<[f64; 3]> {
     mesh.faces()
         .map(|f| {
             let c = corners(mesh, pos, f);
-            std::array::from_fn(|k| {
-                let (u, v) = (c[(k + 1) % 3] - c[k], c[(k + 2) % 3] - c[k]);
-                u.cross(v).length().atan2(u.dot(v))
-            })
+            std::array::from_fn(|k| super::angle_at(c[(k + 1) % 3], c[(k + 2) % 3], c[k]))
         })
         .collect()
 }

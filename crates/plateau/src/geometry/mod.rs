@@ -19,8 +19,8 @@ pub mod symmetry;
 
 pub use measures::*;
 pub use quality::{
-    delaunay_flips, edge_opposite_angle_sums, is_delaunay, non_delaunay_edges, subdivide_positions,
-    DelaunayFlips, NON_DELAUNAY_TOLERANCE,
+    angle_at, delaunay_flips, edge_opposite_angle_sums, is_delaunay, non_delaunay_edges,
+    subdivide_positions, DelaunayFlips, NON_DELAUNAY_TOLERANCE,
 };
 
 use crate::mesh::VertexData;

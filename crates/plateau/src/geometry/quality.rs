@@ -17,8 +17,9 @@ use std::collections::VecDeque;
 use super::{DVec3, Positions};
 use crate::mesh::{EdgeFlipper, HalfedgeId, MeshError, Subdivision, SurfaceMesh, VertexId};
 
-/// The angle at `c` in the triangle (a, b, c).
-fn angle_at(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+/// The angle at `c` in the triangle (a, b, c), as `atan2(|u × v|, u · v)` with u = a − c,
+/// v = b − c, which is accurate for angles near 0 and π alike.
+pub fn angle_at(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     let (u, v) = (a - c, b - c);
     u.cross(v).length().atan2(u.dot(v))
 }

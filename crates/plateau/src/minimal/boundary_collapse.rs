@@ -41,11 +41,11 @@ pub struct OpenedTriangle {
     pub apex_angle: f64,
 }
 
-/// The condition of a vertex placed on the boundary edge between vertices with conditions `a`
-/// and `b`, by the rule of [`refine_midpoints`](super::refine_midpoints): fixed where it is
-/// between two fixed vertices; the other end's line or plane next to a fixed one (a corner);
-/// their common one if they agree; fixed where it is otherwise.
-fn edge_condition(a: Condition, b: Condition, at: geometry::DVec3) -> Condition {
+/// The condition of a vertex `at` a point of the boundary edge between vertices with conditions
+/// `a` and `b` (a vertex [`refine_midpoints`](super::refine_midpoints) inserts, or an opened
+/// apex): fixed there between two fixed vertices; the other end's line or plane next to a fixed
+/// one (a corner); their common one if they agree; fixed there otherwise.
+pub(crate) fn edge_condition(a: Condition, b: Condition, at: geometry::DVec3) -> Condition {
     match (a, b) {
         (Condition::Fixed(_), Condition::Fixed(_)) => Condition::Fixed(at),
         (Condition::Fixed(_), c) | (c, Condition::Fixed(_)) => c,
@@ -85,8 +85,7 @@ pub fn collapsed_triangles(
             continue;
         }
         let c = corners.map(|v| pos[v]);
-        let (u, w) = (c[(k + 1) % 3] - c[k], c[(k + 2) % 3] - c[k]);
-        let angle = u.cross(w).length().atan2(u.dot(w));
+        let angle = geometry::angle_at(c[(k + 1) % 3], c[(k + 2) % 3], c[k]);
         // (False for a NaN angle of a degenerate triangle, which is left to the solver's error.)
         if angle >= COLLAPSED_APEX_ANGLE {
             apex_used[apex.idx()] = true;
@@ -216,6 +215,14 @@ mod tests {
         (mesh, p.into_iter().collect(), conds)
     }
 
+    /// Sliding on the line of the square's bottom edge.
+    fn x_axis() -> Condition {
+        Condition::OnLine {
+            point: DVec3::ZERO,
+            direction: DVec3::X,
+        }
+    }
+
     #[test]
     fn a_vertex_pressed_onto_a_boundary_edge_joins_the_boundary_on_the_chord() {
         // Angle at c: π − atan(h/0.4) − atan(h/0.6) ≈ π − 4.2e-3 for h = 1e-3, above 175°.
@@ -253,10 +260,7 @@ mod tests {
     #[test]
     fn next_to_a_fixed_corner_the_apex_slides_on_the_other_end_s_line() {
         let (mesh, pos, mut conds) = square(1e-4);
-        let line = Condition::OnLine {
-            point: DVec3::ZERO,
-            direction: DVec3::X,
-        };
+        let line = x_axis();
         conds[1] = line;
         let (p, _) = open_collapsed_triangles(&mesh, &pos, &conds)
             .unwrap()
@@ -276,10 +280,7 @@ mod tests {
     #[test]
     fn the_apex_takes_the_common_line_of_two_sliding_neighbours() {
         let (mesh, pos, mut conds) = square(1e-4);
-        let line = Condition::OnLine {
-            point: DVec3::ZERO,
-            direction: DVec3::X,
-        };
+        let line = x_axis();
         conds[0] = line;
         conds[1] = line;
         let (p, _) = open_collapsed_triangles(&mesh, &pos, &conds)

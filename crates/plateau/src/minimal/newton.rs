@@ -65,7 +65,7 @@ use faer::MatMut;
 use glam::DMat3;
 use rayon::prelude::*;
 
-use super::boundary_collapse::{collapsed_triangles, open_collapsed_triangles};
+use super::boundary_collapse::{collapsed_triangles, edge_condition, open_collapsed_triangles};
 use super::mean_curvature::{check_positions, vertex_normals};
 use super::pinkall_polthier::{
     check_degenerate, free_gradient_norm, tangent_basis, MinimalProblem, MinimalResult,
@@ -1665,12 +1665,7 @@ pub fn refine_midpoints(
         let mid = positions[v];
         let c = if mesh.is_boundary_edge(e) {
             let [a, b] = mesh.edge_vertices(e).map(|u| conditions[u.idx()]);
-            match (a, b) {
-                (Condition::Fixed(_), Condition::Fixed(_)) => Condition::Fixed(mid),
-                (Condition::Fixed(_), c) | (c, Condition::Fixed(_)) => c,
-                (a, b) if a == b => a,
-                _ => Condition::Fixed(mid),
-            }
+            edge_condition(a, b, mid)
         } else {
             Condition::Free
         };
