@@ -153,7 +153,8 @@ impl P1HarmonicSolver {
         self.pattern.stiffness_values(mesh, pos, &mut self.values)?;
         let a = self.pattern.matrix(&self.values);
         let rhs = Mat::<f64>::zeros(mesh.n_vertices(), self.dim);
-        let x = to_rows(&self.solver.solve(a, rhs.as_ref())?);
+        // `a` is built on the pattern this solver was analysed for.
+        let x = to_rows(&self.solver.solve_analysed(a, rhs.as_ref())?);
         let e = fem::dirichlet_energy(a, &x);
         Ok(HarmonicMap {
             values: VertexData::from_vec(x),

@@ -20,7 +20,7 @@ use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
 use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky as fc;
 use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
 use super::SolveError;
@@ -135,9 +135,19 @@ impl SymbolicCholesky {
                 fc::SymmetricOrdering::Amd,
                 params,
             )?,
-            // The identity is passed as an explicit permutation: faer's unpermuted simplicial
-            // path transposes the whole matrix instead of selecting the lower triangle, which
-            // breaks full symmetric storage.
+            // A lower-triangular pattern is factored as it is, with no permutation to apply to
+            // the matrix on every refactorisation nor to the right-hand sides on every solve.
+            // faer's unpermuted analysis reads the upper triangle whatever the side, so it is
+            // given the transpose; the numeric factorisation reads the lower one as stored.
+            SymmetricOrdering::Identity if is_lower(pattern) => fc::factorize_symbolic_cholesky(
+                transpose(pattern).as_ref(),
+                Side::Upper,
+                fc::SymmetricOrdering::Identity,
+                params,
+            )?,
+            // Otherwise the identity is passed as an explicit permutation: faer's unpermuted
+            // simplicial path transposes the whole matrix instead of selecting the lower
+            // triangle, which breaks full symmetric storage.
             SymmetricOrdering::Identity | SymmetricOrdering::Custom(_) => {
                 let identity: Vec<usize>;
                 let fwd = match &options.ordering {
@@ -242,6 +252,67 @@ pub(crate) fn check_finite(a: SparseColMatRef<'_, usize, f64>) -> Result<(), Sol
         }
     }
     Ok(())
+}
+
+/// Whether `pattern` stores nothing above the diagonal.
+fn is_lower(pattern: SymbolicSparseColMatRef<'_, usize>) -> bool {
+    (0..pattern.ncols()).all(|j| pattern.row_idx_of_col_raw(j).iter().all(|&i| i >= j))
+}
+
+/// The transpose of a square pattern, with sorted row indices.
+fn transpose(pattern: SymbolicSparseColMatRef<'_, usize>) -> SymbolicSparseColMat<usize> {
+    let n = pattern.ncols();
+    let mut col_ptr = vec![0usize; n + 1];
+    for j in 0..n {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            col_ptr[i + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        col_ptr[i + 1] += col_ptr[i];
+    }
+    let mut next = col_ptr.clone();
+    let mut row_idx = vec![0usize; col_ptr[n]];
+    for j in 0..n {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            row_idx[next[i]] = j;
+            next[i] += 1;
+        }
+    }
+    SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx)
+}
+
+/// The approximate-minimum-degree ordering (faer's, with its default control) of the symmetric
+/// pattern $P + P^\top$ of the square `pattern` (either triangle, or both, may be stored), as
+/// `fwd` with `fwd[i]` the old index of new row `i`: the ordering [`SymmetricOrdering::Amd`]
+/// uses, for callers that number their unknowns in it themselves.
+///
+/// # Errors
+/// [`SolveError::DimensionMismatch`] if the pattern is not square,
+/// [`SolveError::OutOfMemory`] / [`SolveError::IndexOverflow`] for resource failure.
+pub(crate) fn amd_order(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+) -> Result<Vec<usize>, SolveError> {
+    let n = pattern.nrows();
+    if pattern.ncols() != n {
+        return Err(SolveError::DimensionMismatch {
+            what: "matrix columns",
+            expected: n,
+            got: pattern.ncols(),
+        });
+    }
+    let (mut fwd, mut inv) = (vec![0usize; n], vec![0usize; n]);
+    let req =
+        faer::sparse::linalg::amd::order_maybe_unsorted_scratch::<usize>(n, pattern.compute_nnz());
+    let mut mem = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
+    faer::sparse::linalg::amd::order_maybe_unsorted(
+        &mut fwd,
+        &mut inv,
+        pattern,
+        faer::sparse::linalg::amd::Control::default(),
+        MemStack::new(&mut mem),
+    )?;
+    Ok(fwd)
 }
 
 fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError> {
@@ -409,9 +480,34 @@ impl<T: FactorScalar> Cholesky<T> {
         r
     }
 
+    /// [`Cholesky::refactor`] without the pattern and finiteness checks, for a caller that built
+    /// `a` on the analysed pattern from values it has checked (they cost about 1 ms at 100k
+    /// unknowns). Dimensions are still checked.
+    pub(crate) fn refactor_analysed(
+        &mut self,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<(), SolveError> {
+        let n = self.symbolic.inner.n;
+        let r = if a.nrows() != n || a.ncols() != n {
+            Err(SolveError::DimensionMismatch {
+                what: "matrix",
+                expected: n,
+                got: a.nrows(),
+            })
+        } else {
+            self.factor_numeric(a)
+        };
+        self.failed = r.as_ref().err().cloned();
+        r
+    }
+
     fn refactor_inner(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
-        let inner = &self.symbolic.inner;
         self.symbolic.check_matrix(a)?;
+        self.factor_numeric(a)
+    }
+
+    fn factor_numeric(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
+        let inner = &self.symbolic.inner;
         let stack = MemStack::new(&mut self.workspace);
         let r = inner.faer.factorize_numeric_llt(
             &mut self.values,

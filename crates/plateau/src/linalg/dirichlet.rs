@@ -21,7 +21,9 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRe
 use faer::{Mat, MatRef};
 use glam::DVec3;
 
-use super::cholesky::{check_finite, Cholesky, CholeskyOptions, SymbolicCholesky};
+use super::cholesky::{
+    amd_order, check_finite, Cholesky, CholeskyOptions, SymbolicCholesky, SymmetricOrdering,
+};
 use super::{sym_lower_mul_add, SolveError};
 
 /// The condition on one vertex of a (vector-valued) Dirichlet problem (Polthier Definition 21).
@@ -129,6 +131,13 @@ impl Fingerprint {
     }
 }
 
+/// The entries of A between free and fixed vertices (see `DirichletSolver::coupling`).
+#[derive(Debug, Default)]
+struct Coupling {
+    scatter: Vec<(usize, usize, usize)>,
+    gather: Vec<(usize, usize, usize)>,
+}
+
 /// Value source of a reduced entry that has no stored counterpart in A (a missing diagonal).
 const NO_SOURCE: usize = usize::MAX;
 
@@ -153,6 +162,12 @@ pub struct DirichletSolver {
     has_origin: bool,
     /// Vertex of each reduced DOF (to report failed pivots in the numbering of A).
     dof_vertex: Vec<usize>,
+    /// Decoupled path: the stored lower-triangle entries of A that couple a free vertex to a
+    /// fixed one, as (reduced DOF, position in A's values, fixed vertex): in `scatter` those below
+    /// the free vertex's diagonal, in `gather` those below the fixed one's, grouped by DOF. The
+    /// reduced right-hand side is $b_f - A_{f,c}\,c$ (c vanishes at free vertices), so only
+    /// these entries of A are read for it, in the order of a lower-triangle product.
+    coupling: Coupling,
     pattern: Fingerprint,
     k_pattern: SymbolicSparseColMat<usize>,
     src: Vec<usize>,
@@ -295,42 +310,119 @@ impl DirichletSolver {
             }
         }
 
-        let mut offset = vec![usize::MAX; n];
-        let mut dof_vertex = Vec::new();
-        for v in 0..n {
-            if k[v] > 0 {
-                offset[v] = dof_vertex.len();
-                for _ in 0..k[v] {
-                    dof_vertex.push(v);
+        // The stored lower triangle of A among vertices with DOFs, as symmetric adjacency lists
+        // (neighbour, position in A's values); the diagonal entry is listed once.
+        let mut adj_ptr = vec![0usize; n + 1];
+        for j in 0..n {
+            if k[j] == 0 {
+                continue;
+            }
+            for &i in pattern.row_idx_of_col_raw(j) {
+                if i >= j && k[i] > 0 {
+                    adj_ptr[j + 1] += 1;
+                    if i != j {
+                        adj_ptr[i + 1] += 1;
+                    }
                 }
+            }
+        }
+        for v in 0..n {
+            adj_ptr[v + 1] += adj_ptr[v];
+        }
+        let mut adj = vec![(0usize, 0usize); adj_ptr[n]];
+        let mut fill = adj_ptr.clone();
+        for j in 0..n {
+            if k[j] == 0 {
+                continue;
+            }
+            let range = pattern.col_range(j);
+            for (pos, &i) in range.zip(pattern.row_idx_of_col_raw(j)) {
+                if i >= j && k[i] > 0 {
+                    adj[fill[j]] = (i, pos);
+                    fill[j] += 1;
+                    if i != j {
+                        adj[fill[i]] = (j, pos);
+                        fill[i] += 1;
+                    }
+                }
+            }
+        }
+
+        // The order of elimination of the vertices with DOFs. For AMD it is computed here, on the
+        // vertex graph, and the DOFs are numbered in it (each vertex's together), so that the
+        // factorisation gets a matrix that needs no permuting: faer's would otherwise permute K on
+        // every refactorisation and the right-hand sides on every solve (about 3 ms per
+        // Pinkall–Polthier step at 100k vertices).
+        let free: Vec<usize> = (0..n).filter(|&v| k[v] > 0).collect();
+        let (order, cholesky) = match options.cholesky.ordering {
+            SymmetricOrdering::Amd if !free.is_empty() => {
+                let mut index = vec![usize::MAX; n];
+                for (r, &v) in free.iter().enumerate() {
+                    index[v] = r;
+                }
+                let mut col_ptr = Vec::with_capacity(free.len() + 1);
+                col_ptr.push(0usize);
+                let mut row_idx = Vec::with_capacity(adj.len());
+                for &v in &free {
+                    let start = row_idx.len();
+                    row_idx.extend(
+                        adj[adj_ptr[v]..adj_ptr[v + 1]]
+                            .iter()
+                            .map(|&(u, _)| index[u])
+                            .filter(|&r| r >= index[v]),
+                    );
+                    row_idx[start..].sort_unstable();
+                    col_ptr.push(row_idx.len());
+                }
+                let graph = SymbolicSparseColMat::new_checked(
+                    free.len(),
+                    free.len(),
+                    col_ptr,
+                    None,
+                    row_idx,
+                );
+                let fwd = amd_order(graph.as_ref())?;
+                let order: Vec<usize> = fwd.iter().map(|&r| free[r]).collect();
+                let cholesky = CholeskyOptions {
+                    ordering: SymmetricOrdering::Identity,
+                    ..options.cholesky.clone()
+                };
+                (order, cholesky)
+            }
+            _ => (free, options.cholesky.clone()),
+        };
+        let mut offset = vec![usize::MAX; n];
+        let mut rank = vec![usize::MAX; n];
+        let mut dof_vertex = Vec::new();
+        for (r, &v) in order.iter().enumerate() {
+            rank[v] = r;
+            offset[v] = dof_vertex.len();
+            for _ in 0..k[v] {
+                dof_vertex.push(v);
             }
         }
         let m = dof_vertex.len();
 
-        // Reduced pattern, column by column (lower triangle, sorted rows).
+        // Reduced pattern, column by column in elimination order (lower triangle, sorted rows).
         let mut col_ptr = Vec::with_capacity(m + 1);
         col_ptr.push(0usize);
         let mut row_idx = Vec::new();
         let mut src = Vec::new();
         let mut coef = Vec::new();
-        let mut entries: Vec<(usize, usize)> = Vec::new();
-        for j in 0..n {
-            if k[j] == 0 {
-                continue;
-            }
+        let mut entries: Vec<(usize, usize, usize)> = Vec::new();
+        for &j in &order {
             entries.clear();
-            let range = pattern.col_range(j);
-            for (pos, &i) in range.zip(pattern.row_idx_of_col_raw(j)) {
-                if i >= j && k[i] > 0 {
-                    entries.push((i, pos));
+            for &(i, pos) in &adj[adj_ptr[j]..adj_ptr[j + 1]] {
+                if rank[i] >= rank[j] {
+                    entries.push((rank[i], i, pos));
                 }
             }
             entries.sort_unstable();
-            if entries.first().is_none_or(|&(i, _)| i != j) {
-                entries.insert(0, (j, NO_SOURCE));
+            if entries.first().is_none_or(|&(_, i, _)| i != j) {
+                entries.insert(0, (rank[j], j, NO_SOURCE));
             }
             for b in 0..k[j] as usize {
-                for &(i, pos) in &entries {
+                for &(_, i, pos) in &entries {
                     if i == j {
                         // B_jᵀB_j = I: only the diagonal of the diagonal block is nonzero.
                         row_idx.push(offset[j] + b);
@@ -352,14 +444,24 @@ impl DirichletSolver {
                 col_ptr.push(row_idx.len());
             }
         }
+        let mut coupling = Coupling::default();
+        if decoupled && has_origin {
+            for j in 0..n {
+                let range = pattern.col_range(j);
+                for (pos, &i) in range.zip(pattern.row_idx_of_col_raw(j)) {
+                    if i > j && k[i] > 0 && k[j] == 0 {
+                        coupling.scatter.push((offset[i], pos, j));
+                    } else if i > j && k[j] > 0 && k[i] == 0 {
+                        coupling.gather.push((offset[j], pos, i));
+                    }
+                }
+            }
+        }
         let nnz = row_idx.len();
         // SAFETY-free constructor: the pattern is valid by construction (sorted, in bounds).
         let k_pattern = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
         let symbolic = if m > 0 {
-            Some(SymbolicCholesky::new(
-                k_pattern.as_ref(),
-                &options.cholesky,
-            )?)
+            Some(SymbolicCholesky::new(k_pattern.as_ref(), &cholesky)?)
         } else {
             None
         };
@@ -373,6 +475,7 @@ impl DirichletSolver {
             origin,
             has_origin,
             dof_vertex,
+            coupling,
             pattern: Fingerprint::of(pattern),
             k_pattern,
             src,
@@ -447,6 +550,26 @@ impl DirichletSolver {
         if Fingerprint::of(a.symbolic()) != self.pattern {
             return Err(SolveError::PatternMismatch);
         }
+        self.solve_analysed(a, b)
+    }
+
+    /// [`DirichletSolver::solve`] without the pattern check, for a caller that built this solver
+    /// and `a` from one sparsity pattern it owns and never changes (hashing the pattern costs
+    /// about 1 ms per solve at 100k vertices). Dimensions, values and the right-hand side are
+    /// still checked.
+    pub(crate) fn solve_analysed(
+        &mut self,
+        a: SparseColMatRef<'_, usize, f64>,
+        b: MatRef<'_, f64>,
+    ) -> Result<Mat<f64>, SolveError> {
+        let (n, d) = (self.n, self.dim);
+        if a.nrows() != n || a.ncols() != n || b.nrows() != n || b.ncols() != d {
+            return Err(SolveError::DimensionMismatch {
+                what: "matrix or rhs",
+                expected: n,
+                got: if a.nrows() != n { a.nrows() } else { b.nrows() },
+            });
+        }
         check_finite(a)?;
         for c in 0..d {
             for i in 0..n {
@@ -460,11 +583,6 @@ impl DirichletSolver {
             }
         }
 
-        // r = b − A c
-        let mut r = b.to_owned();
-        if self.has_origin {
-            sym_lower_mul_add(a, self.origin.as_ref(), r.as_mut(), -1.0);
-        }
         let mut x = self.origin.clone();
         let m = self.dof_vertex.len();
         if m == 0 {
@@ -488,12 +606,32 @@ impl DirichletSolver {
         let cols = if self.decoupled { d } else { 1 };
         let mut y = Mat::<f64>::zeros(m, cols);
         if self.decoupled {
+            // b_f − A_{f,c} c: c is zero at free vertices, so only the coupling entries count.
             for (dof, &v) in self.dof_vertex.iter().enumerate() {
                 for c in 0..d {
-                    y[(dof, c)] = r[(v, c)];
+                    y[(dof, c)] = b[(v, c)];
+                }
+            }
+            for &(dof, pos, j) in &self.coupling.scatter {
+                for c in 0..d {
+                    y[(dof, c)] -= av[pos] * self.origin[(j, c)];
+                }
+            }
+            for group in self.coupling.gather.chunk_by(|a, b| a.0 == b.0) {
+                let dof = group[0].0;
+                for c in 0..d {
+                    let acc: f64 = group
+                        .iter()
+                        .fold(0.0, |acc, &(_, pos, i)| acc + av[pos] * self.origin[(i, c)]);
+                    y[(dof, c)] -= acc;
                 }
             }
         } else {
+            // r = b − A c
+            let mut r = b.to_owned();
+            if self.has_origin {
+                sym_lower_mul_add(a, self.origin.as_ref(), r.as_mut(), -1.0);
+            }
             for v in 0..n {
                 for a in 0..self.k[v] as usize {
                     let t = self.basis[v][a];
@@ -519,7 +657,10 @@ impl DirichletSolver {
             }
             None => {
                 match &mut self.factor {
-                    Some(f) => f.refactor(kmat).map_err(|e| map_err(e, &self.dof_vertex))?,
+                    // K is built on the analysed pattern from values already checked finite.
+                    Some(f) => f
+                        .refactor_analysed(kmat)
+                        .map_err(|e| map_err(e, &self.dof_vertex))?,
                     None => {
                         let symbolic = self.symbolic.as_ref().expect("m > 0 has a symbolic factor");
                         self.factor = Some(

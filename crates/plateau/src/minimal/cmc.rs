@@ -595,9 +595,7 @@ impl KktSystem {
             NewtonOrdering::NestedDissection => {
                 crate::linalg::nested_dissection::nested_dissection(p, pos.as_slice())?
             }
-            _ => SymbolicCholesky::new(p, &CholeskyOptions::default())?
-                .permutation()
-                .map_or_else(|| (0..n).collect(), <[usize]>::to_vec),
+            _ => crate::linalg::cholesky::amd_order(p)?,
         };
         let ordering = SymmetricOrdering::Custom(dof_order(&order, &first, &count));
         let symbolic = SymbolicCholesky::new(
