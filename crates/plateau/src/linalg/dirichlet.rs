@@ -138,6 +138,42 @@ struct Coupling {
     gather: Vec<(usize, usize, usize)>,
 }
 
+/// The lower-triangle pattern $P A P^\top$ of the lower-triangle pattern `a` under the
+/// renumbering `new_of` (old index → new), with sorted rows, and for each of its entries the
+/// position of the entry of `a` it comes from.
+fn permute_lower(
+    a: SymbolicSparseColMatRef<'_, usize>,
+    new_of: &[usize],
+) -> (SymbolicSparseColMat<usize>, Vec<usize>) {
+    let m = a.ncols();
+    let mut col_ptr = vec![0usize; m + 1];
+    for j in 0..m {
+        for &i in a.row_idx_of_col_raw(j) {
+            col_ptr[new_of[i].min(new_of[j]) + 1] += 1;
+        }
+    }
+    for c in 0..m {
+        col_ptr[c + 1] += col_ptr[c];
+    }
+    let mut next = col_ptr.clone();
+    let mut entries = vec![(0usize, 0usize); col_ptr[m]];
+    for j in 0..m {
+        for (pos, &i) in a.col_range(j).zip(a.row_idx_of_col_raw(j)) {
+            let (r, c) = (new_of[i].max(new_of[j]), new_of[i].min(new_of[j]));
+            entries[next[c]] = (r, pos);
+            next[c] += 1;
+        }
+    }
+    for c in 0..m {
+        entries[col_ptr[c]..col_ptr[c + 1]].sort_unstable();
+    }
+    let (row_idx, slots) = entries.into_iter().unzip();
+    (
+        SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx),
+        slots,
+    )
+}
+
 /// Value source of a reduced entry that has no stored counterpart in A (a missing diagonal).
 const NO_SOURCE: usize = usize::MAX;
 
@@ -150,8 +186,11 @@ pub struct DirichletSolver {
     n: usize,
     dim: usize,
     decoupled: bool,
-    /// First reduced DOF of each vertex (meaningful only where `k[v] > 0`).
+    /// First reduced DOF of each vertex in the vertex numbering (meaningful only where
+    /// `k[v] > 0`).
     offset: Vec<usize>,
+    /// Row of K of each DOF of the vertex numbering (K is built in the elimination order).
+    dof_at: Vec<usize>,
     /// Reduced DOFs per vertex (decoupled: 0 or 1 with d right-hand sides).
     k: Vec<u8>,
     /// Tangent basis rows B_vᵀ (coupled path only), `basis[v][a]` ∈ R^d padded to 3.
@@ -310,119 +349,42 @@ impl DirichletSolver {
             }
         }
 
-        // The stored lower triangle of A among vertices with DOFs, as symmetric adjacency lists
-        // (neighbour, position in A's values); the diagonal entry is listed once.
-        let mut adj_ptr = vec![0usize; n + 1];
-        for j in 0..n {
-            if k[j] == 0 {
-                continue;
-            }
-            for &i in pattern.row_idx_of_col_raw(j) {
-                if i >= j && k[i] > 0 {
-                    adj_ptr[j + 1] += 1;
-                    if i != j {
-                        adj_ptr[i + 1] += 1;
-                    }
-                }
-            }
-        }
-        for v in 0..n {
-            adj_ptr[v + 1] += adj_ptr[v];
-        }
-        let mut adj = vec![(0usize, 0usize); adj_ptr[n]];
-        let mut fill = adj_ptr.clone();
-        for j in 0..n {
-            if k[j] == 0 {
-                continue;
-            }
-            let range = pattern.col_range(j);
-            for (pos, &i) in range.zip(pattern.row_idx_of_col_raw(j)) {
-                if i >= j && k[i] > 0 {
-                    adj[fill[j]] = (i, pos);
-                    fill[j] += 1;
-                    if i != j {
-                        adj[fill[i]] = (j, pos);
-                        fill[i] += 1;
-                    }
-                }
-            }
-        }
-
-        // The order of elimination of the vertices with DOFs. For AMD it is computed here, on the
-        // vertex graph, and the DOFs are numbered in it (each vertex's together), so that the
-        // factorisation gets a matrix that needs no permuting: faer's would otherwise permute K on
-        // every refactorisation and the right-hand sides on every solve (about 3 ms per
-        // Pinkall–Polthier step at 100k vertices).
-        let free: Vec<usize> = (0..n).filter(|&v| k[v] > 0).collect();
-        let (order, cholesky) = match options.cholesky.ordering {
-            SymmetricOrdering::Amd if !free.is_empty() => {
-                let mut index = vec![usize::MAX; n];
-                for (r, &v) in free.iter().enumerate() {
-                    index[v] = r;
-                }
-                let mut col_ptr = Vec::with_capacity(free.len() + 1);
-                col_ptr.push(0usize);
-                let mut row_idx = Vec::with_capacity(adj.len());
-                for &v in &free {
-                    let start = row_idx.len();
-                    row_idx.extend(
-                        adj[adj_ptr[v]..adj_ptr[v + 1]]
-                            .iter()
-                            .map(|&(u, _)| index[u])
-                            .filter(|&r| r >= index[v]),
-                    );
-                    row_idx[start..].sort_unstable();
-                    col_ptr.push(row_idx.len());
-                }
-                let graph = SymbolicSparseColMat::new_checked(
-                    free.len(),
-                    free.len(),
-                    col_ptr,
-                    None,
-                    row_idx,
-                );
-                let fwd = amd_order(graph.as_ref())?;
-                let order: Vec<usize> = fwd.iter().map(|&r| free[r]).collect();
-                let cholesky = CholeskyOptions {
-                    ordering: SymmetricOrdering::Identity,
-                    ..options.cholesky.clone()
-                };
-                (order, cholesky)
-            }
-            _ => (free, options.cholesky.clone()),
-        };
         let mut offset = vec![usize::MAX; n];
-        let mut rank = vec![usize::MAX; n];
         let mut dof_vertex = Vec::new();
-        for (r, &v) in order.iter().enumerate() {
-            rank[v] = r;
-            offset[v] = dof_vertex.len();
-            for _ in 0..k[v] {
-                dof_vertex.push(v);
+        for v in 0..n {
+            if k[v] > 0 {
+                offset[v] = dof_vertex.len();
+                for _ in 0..k[v] {
+                    dof_vertex.push(v);
+                }
             }
         }
         let m = dof_vertex.len();
 
-        // Reduced pattern, column by column in elimination order (lower triangle, sorted rows).
+        // Reduced pattern, column by column (lower triangle, sorted rows).
         let mut col_ptr = Vec::with_capacity(m + 1);
         col_ptr.push(0usize);
         let mut row_idx = Vec::new();
         let mut src = Vec::new();
         let mut coef = Vec::new();
-        let mut entries: Vec<(usize, usize, usize)> = Vec::new();
-        for &j in &order {
+        let mut entries: Vec<(usize, usize)> = Vec::new();
+        for j in 0..n {
+            if k[j] == 0 {
+                continue;
+            }
             entries.clear();
-            for &(i, pos) in &adj[adj_ptr[j]..adj_ptr[j + 1]] {
-                if rank[i] >= rank[j] {
-                    entries.push((rank[i], i, pos));
+            let range = pattern.col_range(j);
+            for (pos, &i) in range.zip(pattern.row_idx_of_col_raw(j)) {
+                if i >= j && k[i] > 0 {
+                    entries.push((i, pos));
                 }
             }
             entries.sort_unstable();
-            if entries.first().is_none_or(|&(_, i, _)| i != j) {
-                entries.insert(0, (rank[j], j, NO_SOURCE));
+            if entries.first().is_none_or(|&(i, _)| i != j) {
+                entries.insert(0, (j, NO_SOURCE));
             }
             for b in 0..k[j] as usize {
-                for &(_, i, pos) in &entries {
+                for &(i, pos) in &entries {
                     if i == j {
                         // B_jᵀB_j = I: only the diagonal of the diagonal block is nonzero.
                         row_idx.push(offset[j] + b);
@@ -444,22 +406,48 @@ impl DirichletSolver {
                 col_ptr.push(row_idx.len());
             }
         }
+
+        // With AMD the DOFs are renumbered in its elimination order here, once, and K is built
+        // in that numbering, so that faer factors it as it is: it would otherwise permute K on
+        // every refactorisation and the right-hand sides on every solve (about 3 ms of a
+        // Pinkall–Polthier step at 100k vertices). `dof_at` maps a DOF of the vertex numbering
+        // (`offset`) to its row of K.
+        let natural = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
+        let (k_pattern, dof_at, cholesky) = match options.cholesky.ordering {
+            SymmetricOrdering::Amd if m > 0 => {
+                let fwd = amd_order(natural.as_ref())?;
+                let mut inv = vec![0usize; m];
+                for (new, &old) in fwd.iter().enumerate() {
+                    inv[old] = new;
+                }
+                let (permuted, slots) = permute_lower(natural.as_ref(), &inv);
+                src = slots.iter().map(|&p| src[p]).collect();
+                if !decoupled {
+                    coef = slots.iter().map(|&p| coef[p]).collect();
+                }
+                dof_vertex = fwd.iter().map(|&old| dof_vertex[old]).collect();
+                let cholesky = CholeskyOptions {
+                    ordering: SymmetricOrdering::Identity,
+                    ..options.cholesky.clone()
+                };
+                (permuted, inv, cholesky)
+            }
+            _ => (natural, (0..m).collect(), options.cholesky.clone()),
+        };
         let mut coupling = Coupling::default();
         if decoupled && has_origin {
             for j in 0..n {
                 let range = pattern.col_range(j);
                 for (pos, &i) in range.zip(pattern.row_idx_of_col_raw(j)) {
                     if i > j && k[i] > 0 && k[j] == 0 {
-                        coupling.scatter.push((offset[i], pos, j));
+                        coupling.scatter.push((dof_at[offset[i]], pos, j));
                     } else if i > j && k[j] > 0 && k[i] == 0 {
-                        coupling.gather.push((offset[j], pos, i));
+                        coupling.gather.push((dof_at[offset[j]], pos, i));
                     }
                 }
             }
         }
-        let nnz = row_idx.len();
-        // SAFETY-free constructor: the pattern is valid by construction (sorted, in bounds).
-        let k_pattern = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
+        let nnz = src.len();
         let symbolic = if m > 0 {
             Some(SymbolicCholesky::new(k_pattern.as_ref(), &cholesky)?)
         } else {
@@ -470,6 +458,7 @@ impl DirichletSolver {
             dim,
             decoupled,
             offset,
+            dof_at,
             k,
             basis,
             origin,
@@ -635,7 +624,8 @@ impl DirichletSolver {
             for v in 0..n {
                 for a in 0..self.k[v] as usize {
                     let t = self.basis[v][a];
-                    y[(self.offset[v] + a, 0)] = (0..d).map(|c| t[c] * r[(v, c)]).sum();
+                    y[(self.dof_at[self.offset[v] + a], 0)] =
+                        (0..d).map(|c| t[c] * r[(v, c)]).sum();
                 }
             }
         }
@@ -688,7 +678,7 @@ impl DirichletSolver {
             for v in 0..n {
                 for a in 0..self.k[v] as usize {
                     let t = self.basis[v][a];
-                    let ya = y[(self.offset[v] + a, 0)];
+                    let ya = y[(self.dof_at[self.offset[v] + a], 0)];
                     for c in 0..d {
                         x[(v, c)] += t[c] * ya;
                     }
