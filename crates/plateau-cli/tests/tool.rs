@@ -538,6 +538,36 @@ fn circles_too_far_apart_for_a_catenoid_end_not_converged_with_the_neck_pinched(
 }
 
 #[test]
+fn a_volume_constrained_run_that_stays_indefinite_writes_its_surface_and_says_why() {
+    // The 39 × 4 helicoid at volume 0.05: a triangle collapses against the boundary and no
+    // damping makes Newton's system definite. The run must not be lost: exit 1, the surface,
+    // picture and report written, the reason named, and no `--resume` hint (it would end alike).
+    let dir = tempfile::tempdir().unwrap();
+    let problem = example_variant(dir.path(), "helicoid", "ns = 8, nt = 32", "ns = 4, nt = 39");
+    let src = std::fs::read_to_string(&problem).unwrap();
+    let src = src.replace("method = \"pinkall-polthier\"", "method = \"newton\"");
+    std::fs::write(&problem, format!("{src}\n[constraint]\nvolume = 0.05\n")).unwrap();
+    let out_dir = dir.path().join("out");
+    let out = plateau(&["solve", s(&problem), "--out", s(&out_dir)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("NOT converged"), "{stderr}");
+    assert!(stderr.contains("indefinite at every damping"), "{stderr}");
+    assert!(!stderr.contains("--resume"), "{stderr}");
+    for f in ["surface.obj", "surface.png", "report.json"] {
+        assert!(out_dir.join(f).is_file(), "{f} missing");
+    }
+    let r = report(&out_dir);
+    assert_eq!(r["converged"], false);
+    assert_eq!(r["stop_reason"], "Indefinite");
+    assert!(
+        (r["volume"].as_f64().unwrap() - 0.05).abs() < 1e-12,
+        "{}",
+        r["volume"]
+    );
+}
+
+#[test]
 fn ctrl_c_writes_the_surface_and_report_and_says_interrupted() {
     // A finer catenoid problem (16k vertices, a few seconds), stopped by SIGINT after its first
     // checkpoint.

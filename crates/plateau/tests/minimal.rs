@@ -791,6 +791,31 @@ fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
 }
 
 #[test]
+fn an_indefinite_newton_system_under_a_volume_constraint_ends_the_run_with_its_surface() {
+    // The 39 × 4 helicoid at volume 0.05 about the origin: Newton at fixed volume (which opens
+    // no triangle) presses a triangle flat against the boundary until no damping makes its
+    // system definite. The run stops there with its last surface, on the level set.
+    let (problem, s) = helicoid_example_on_grid(39, 4);
+    let cmc = minimal::CmcProblem::new(minimal_problem(&s), 0.05, DVec3::ZERO).unwrap();
+    let r = minimal::solve_cmc(&cmc, &solver_settings(&problem))
+        .expect("an indefinite Newton system is a stop reason, not an error");
+    assert_eq!(r.result.stop, StopReason::Indefinite);
+    assert!(!r.result.converged);
+    assert!(r.result.iterations > 0 && r.result.iterations < problem.solver.max_iterations);
+    assert!((r.volume - 0.05).abs() < 1e-12, "volume {}", r.volume);
+    assert!(
+        (geometry::cone_volume(&r.result.mesh, &r.result.positions) - r.volume).abs() < 1e-12,
+        "the reported volume is not the surface's"
+    );
+    let angle = geometry::min_angle(&r.result.mesh, &r.result.positions).unwrap();
+    assert!(
+        angle < 1e-3f64.to_radians(),
+        "smallest angle {}°",
+        angle.to_degrees()
+    );
+}
+
+#[test]
 fn enneper_area_converges_to_the_smooth_disk_area_at_second_order() {
     // Enneper's surface over |w| < R has area π (R² + R⁴ + R⁶/3): the metric of the Enneper map
     // is (1 + |w|²)² |dw|², and ∫₀^R (1 + r²)² 2π r dr = π (R² + R⁴ + R⁶/3).

@@ -401,8 +401,10 @@ impl Sink for CmcRun<'_> {
 /// # Errors
 /// As [`pinkall_polthier`](super::pinkall_polthier()), and
 /// [`MinimalError::VolumeRestoration`] if the initial surface cannot be brought to the prescribed
-/// volume (e.g. every vertex is fixed), [`MinimalError::Indefinite`] if no damping up to 1e8 makes
-/// the Newton system definite on the level set's tangent space.
+/// volume (e.g. every vertex is fixed). If no damping up to 1e8 makes the Newton system definite
+/// on the level set's tangent space (typically a triangle has collapsed), that is not an error:
+/// the result is not converged, its stop is [`StopReason::Indefinite`], and it holds the last
+/// surface.
 pub fn solve_cmc(
     problem: &CmcProblem,
     settings: &MinimalSettings,
@@ -785,7 +787,6 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
     let mut ldlt: Option<Ldlt> = None;
     let mut mu = settings.initial_damping.max(CMC_MIN_DAMPING);
     while !run.done() {
-        let iteration = run.history.len() + 1;
         let x = run.m.clone();
         let ga_full = geometry::area_gradient(mesh, &x);
         let gv_full = geometry::volume_gradient(mesh, &shifted(&x, reference));
@@ -801,7 +802,9 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
         let mut retried = false;
         let delta = loop {
             if mu > CMC_MAX_DAMPING {
-                return Err(MinimalError::Indefinite { iteration, mu });
+                // Typically a triangle has collapsed: the run ends there, not converged, with
+                // its last surface (as `solve_minimal` ends a level).
+                return Ok(Some(StopReason::Indefinite));
             }
             sys.fill(lambda, mu);
             match newton_direction(&mut sys, &mut ldlt, &ga, &gv, defect)? {
