@@ -149,17 +149,30 @@ mod direct {
             val,
         );
         let b = random_mat(n, 2, 5);
-        let opts = CholeskyOptions::default();
-        let solve = |m: &SparseColMat<usize, f64>| {
+        let solve = |m: &SparseColMat<usize, f64>, ordering: SymmetricOrdering| {
+            let opts = CholeskyOptions {
+                ordering,
+                ..Default::default()
+            };
             let sym = SymbolicCholesky::new(m.symbolic(), &opts).unwrap();
             let mut x = b.clone();
             Cholesky::factor(&sym, m.as_ref())
                 .unwrap()
                 .solve_in_place(x.as_mut())
                 .unwrap();
-            x
+            (x, sym.permutation().is_some())
         };
-        assert_close(solve(&lower).as_ref(), solve(&a).as_ref(), 1e-12);
+        let (reference, _) = solve(&a, SymmetricOrdering::Amd);
+        for ordering in [SymmetricOrdering::Amd, SymmetricOrdering::Identity] {
+            let (x, _) = solve(&lower, ordering.clone());
+            assert_close(x.as_ref(), reference.as_ref(), 1e-12);
+            let (x, _) = solve(&a, ordering);
+            assert_close(x.as_ref(), reference.as_ref(), 1e-12);
+        }
+        // The identity on a lower triangle is factored unpermuted (both triangles need the
+        // explicit identity permutation).
+        assert!(!solve(&lower, SymmetricOrdering::Identity).1);
+        assert!(solve(&a, SymmetricOrdering::Identity).1);
     }
 
     #[test]
@@ -384,9 +397,13 @@ mod dirichlet {
             DVec3::new(v as f64 * 0.01, 1.0, -(v as f64).sin())
         });
         let b = random_mat(n, 3, 3);
-        let solve = |force_coupled| {
+        let solve = |force_coupled, ordering| {
             let opts = DirichletOptions {
                 force_coupled,
+                cholesky: CholeskyOptions {
+                    ordering,
+                    ..Default::default()
+                },
                 ..Default::default()
             };
             DirichletSolver::new(l.symbolic(), &cond, 3, &opts)
@@ -394,7 +411,17 @@ mod dirichlet {
                 .solve(l.as_ref(), b.as_ref())
                 .unwrap()
         };
-        assert_close(solve(true).as_ref(), solve(false).as_ref(), 1e-11);
+        let amd = solve(false, SymmetricOrdering::Amd);
+        assert_close(
+            solve(true, SymmetricOrdering::Amd).as_ref(),
+            amd.as_ref(),
+            1e-11,
+        );
+        // The unknowns renumbered by AMD against the vertex order.
+        for coupled in [false, true] {
+            let natural = solve(coupled, SymmetricOrdering::Identity);
+            assert_close(natural.as_ref(), amd.as_ref(), 1e-11);
+        }
     }
 
     #[test]
@@ -568,20 +595,28 @@ mod dirichlet {
                 .unwrap();
         l.val_mut()[k] = -50.0;
         let cond = boundary_fixed(&mesh, |_| DVec3::ZERO);
-        for force_coupled in [false, true] {
-            let opts = DirichletOptions {
-                force_coupled,
-                cholesky: CholeskyOptions {
-                    ordering: SymmetricOrdering::Identity,
+        // Every pivot eliminated before the bad one is positive and the bad one is not, so in
+        // any order the failure is at the bad vertex: with AMD this checks the DOFs' renumbering.
+        for ordering in [SymmetricOrdering::Identity, SymmetricOrdering::Amd] {
+            for force_coupled in [false, true] {
+                let opts = DirichletOptions {
+                    force_coupled,
+                    cholesky: CholeskyOptions {
+                        ordering: ordering.clone(),
+                        ..Default::default()
+                    },
                     ..Default::default()
-                },
-                ..Default::default()
-            };
-            let mut s = DirichletSolver::new(l.symbolic(), &cond, 2, &opts).unwrap();
-            let err = s
-                .solve(l.as_ref(), Mat::zeros(l.nrows(), 2).as_ref())
-                .unwrap_err();
-            assert_eq!(err, SolveError::NotPositiveDefinite { column: bad });
+                };
+                let mut s = DirichletSolver::new(l.symbolic(), &cond, 2, &opts).unwrap();
+                let err = s
+                    .solve(l.as_ref(), Mat::zeros(l.nrows(), 2).as_ref())
+                    .unwrap_err();
+                assert_eq!(
+                    err,
+                    SolveError::NotPositiveDefinite { column: bad },
+                    "{ordering:?}, coupled {force_coupled}"
+                );
+            }
         }
     }
 
