@@ -583,12 +583,51 @@ pub(crate) fn factor_values(symbolic: &SymbolicCholesky) -> Result<Vec<f64>, Sol
     zeroed(symbolic.factor_len())
 }
 
+/// Buffers at least this large are backed by transparent huge pages where the system offers
+/// them on request.
+const HUGE_PAGE_MIN_BYTES: usize = 4 << 20;
+
+/// Asks the kernel to back the reserved, not yet touched, capacity of `v` with 2 MiB pages
+/// (`madvise(MADV_HUGEPAGE)`; Linux only, advisory, and a no-op when transparent huge pages are
+/// off). A factor is streamed through twice per solve and written once per factorisation; with
+/// 4 KiB pages (the default where THP is `madvise`-only, as on the benchmark machine) the
+/// Pinkall–Polthier step at 100k vertices took 67.6 ms, with huge pages 62.7 ms (medians of 4
+/// interleaved runs, `benches/results/2026-12-20-pp-step-renumbered.md`).
+fn advise_huge_pages<T>(v: &Vec<T>) {
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 1 << 21;
+        let bytes = v.capacity() * std::mem::size_of::<T>();
+        if bytes < HUGE_PAGE_MIN_BYTES {
+            return;
+        }
+        let start = v.as_ptr() as usize;
+        let aligned = start.next_multiple_of(HUGE);
+        let end = start + bytes;
+        if aligned < end {
+            // SAFETY: the range lies within `v`'s allocation, and MADV_HUGEPAGE only changes how
+            // the kernel backs it, never its contents or validity; its result is advisory and
+            // ignored.
+            unsafe {
+                libc::madvise(
+                    aligned as *mut libc::c_void,
+                    end - aligned,
+                    libc::MADV_HUGEPAGE,
+                );
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = v;
+}
+
 /// `len` zeros, or [`SolveError::OutOfMemory`] instead of an abort.
 fn zeroed<T: Copy + Default>(len: usize) -> Result<Vec<T>, SolveError> {
     let mut values = Vec::new();
     values
         .try_reserve_exact(len)
         .map_err(|_| SolveError::OutOfMemory)?;
+    advise_huge_pages(&values);
     values.resize(len, T::default());
     Ok(values)
 }
