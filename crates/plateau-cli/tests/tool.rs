@@ -568,6 +568,23 @@ fn a_volume_constrained_run_that_stays_indefinite_writes_its_surface_and_says_wh
 }
 
 #[test]
+fn the_pinching_hint_of_a_volume_constrained_run_speaks_of_its_volume() {
+    // The 41 × 4 helicoid at volume 0.2 crawls on a collapsed triangle to the iteration limit
+    // with its gradient grown: the hint may not send a CMC user to minimal surfaces and catenoids.
+    let dir = tempfile::tempdir().unwrap();
+    let problem = example_variant(dir.path(), "helicoid", "ns = 8, nt = 32", "ns = 4, nt = 41");
+    let src = std::fs::read_to_string(&problem).unwrap();
+    let src = src.replace("method = \"pinkall-polthier\"", "method = \"newton\"");
+    std::fs::write(&problem, format!("{src}\n[constraint]\nvolume = 0.2\n")).unwrap();
+    let out = plateau(&["solve", s(&problem), "--out", s(&dir.path().join("out"))]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("pinching off"), "{stderr}");
+    assert!(stderr.contains("with this boundary and volume"), "{stderr}");
+    assert!(!stderr.contains("catenoid"), "{stderr}");
+}
+
+#[test]
 fn ctrl_c_writes_the_surface_and_report_and_says_interrupted() {
     // A finer catenoid problem (16k vertices, a few seconds), stopped by SIGINT after its first
     // checkpoint.

@@ -370,7 +370,12 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
         (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
     )
     .context("cannot write report.json")?;
-    log.summary(&result, out, setup.reference_area.map(|r| r.0));
+    log.summary(
+        &result,
+        out,
+        setup.reference_area.map(|r| r.0),
+        setup.volume.is_some(),
+    );
     if let (Some(c), false) = (&cmc, a.quiet) {
         eprintln!(
             "volume {:.15} (target {}), mean curvature H = λ/2 = {:.12} (λ = {:.12})",
@@ -644,7 +649,8 @@ impl Logger {
         }
     }
 
-    fn summary(&self, r: &MinimalResult, out: &Path, reference: Option<f64>) {
+    /// The closing lines; `constrained` for a volume-constrained run.
+    fn summary(&self, r: &MinimalResult, out: &Path, reference: Option<f64>, constrained: bool) {
         let status = if r.converged {
             "converged".to_string()
         } else {
@@ -703,12 +709,20 @@ impl Logger {
                 && r.gradient_ratio > 1.0
                 && angle < NEAR_DEGENERATE_ANGLE
             {
-                eprintln!(
-                    "hint: the area gradient grew while a triangle collapsed: the surface may be \
-                     pinching off, and the boundary may span no minimal surface of the initial \
-                     surface's topology (two coaxial unit circles more than 1.3255 apart span no \
-                     catenoid)"
-                );
+                if constrained {
+                    eprintln!(
+                        "hint: the area gradient grew while a triangle collapsed: the surface \
+                         may be pinching off, and there may be no surface of the initial \
+                         surface's topology with this boundary and volume"
+                    );
+                } else {
+                    eprintln!(
+                        "hint: the area gradient grew while a triangle collapsed: the surface \
+                         may be pinching off, and the boundary may span no minimal surface of \
+                         the initial surface's topology (two coaxial unit circles more than \
+                         1.3255 apart span no catenoid)"
+                    );
+                }
             }
             if angle < NEAR_DEGENERATE_ANGLE {
                 let degrees = angle.to_degrees();
