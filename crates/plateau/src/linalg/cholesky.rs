@@ -282,6 +282,98 @@ fn transpose(pattern: SymbolicSparseColMatRef<'_, usize>) -> SymbolicSparseColMa
     SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx)
 }
 
+/// The lower-triangle pattern $P A P^\top$ of the lower-triangle pattern `a` under the
+/// renumbering `new_of` (old index → new), with sorted rows, and for each of its entries the
+/// position of the entry of `a` it comes from.
+pub(crate) fn permute_lower(
+    a: SymbolicSparseColMatRef<'_, usize>,
+    new_of: &[usize],
+) -> (SymbolicSparseColMat<usize>, Vec<usize>) {
+    let m = a.ncols();
+    let mut col_ptr = vec![0usize; m + 1];
+    for j in 0..m {
+        for &i in a.row_idx_of_col_raw(j) {
+            col_ptr[new_of[i].min(new_of[j]) + 1] += 1;
+        }
+    }
+    for c in 0..m {
+        col_ptr[c + 1] += col_ptr[c];
+    }
+    let mut next = col_ptr.clone();
+    let mut entries = vec![(0usize, 0usize); col_ptr[m]];
+    for j in 0..m {
+        for (pos, &i) in a.col_range(j).zip(a.row_idx_of_col_raw(j)) {
+            let (r, c) = (new_of[i].max(new_of[j]), new_of[i].min(new_of[j]));
+            entries[next[c]] = (r, pos);
+            next[c] += 1;
+        }
+    }
+    for c in 0..m {
+        entries[col_ptr[c]..col_ptr[c + 1]].sort_unstable();
+    }
+    let (row_idx, slots) = entries.into_iter().unzip();
+    (
+        SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx),
+        slots,
+    )
+}
+
+/// A symmetric pattern renumbered once into the elimination order of its ordering, with the
+/// symbolic factorisation of the renumbered matrix under the identity: a caller that refactors
+/// many times on one pattern writes entry p of its own matrix to position `dest[p]` of the
+/// renumbered one and moves row i of its right-hand sides to row `new_of[i]`, so that no
+/// numeric factorisation permutes the matrix and no solve the right-hand sides (faer does both
+/// on every call otherwise: 2.7% of a Pinkall–Polthier step at 100k vertices, 7% of a flip-heavy
+/// helicoid run's Newton steps).
+#[derive(Debug)]
+pub(crate) struct Renumbered {
+    pub(crate) symbolic: SymbolicCholesky,
+    /// The renumbered lower-triangle pattern, rows sorted.
+    pub(crate) pattern: SymbolicSparseColMat<usize>,
+    /// Position in `pattern` of each stored entry of the original pattern.
+    pub(crate) dest: Vec<usize>,
+    /// New index of each original row.
+    pub(crate) new_of: Vec<usize>,
+}
+
+impl Renumbered {
+    /// Renumbers the lower-triangle `pattern` by `options.ordering` (AMD computed here, a custom
+    /// permutation checked, the identity kept) and analyses the result with the other options.
+    ///
+    /// # Errors
+    /// As [`SymbolicCholesky::new`].
+    pub(crate) fn new(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        options: &CholeskyOptions,
+    ) -> Result<Self, SolveError> {
+        let n = pattern.nrows();
+        let fwd = match &options.ordering {
+            SymmetricOrdering::Amd => amd_order(pattern)?,
+            SymmetricOrdering::Custom(fwd) => fwd.clone(),
+            SymmetricOrdering::Identity => (0..n).collect(),
+        };
+        let new_of = inverse_permutation(&fwd, n)?;
+        let (renumbered, slots) = permute_lower(pattern, &new_of);
+        let mut dest = vec![0; slots.len()];
+        for (q, &p) in slots.iter().enumerate() {
+            dest[p] = q;
+        }
+        let symbolic = SymbolicCholesky::new(
+            renumbered.as_ref(),
+            &CholeskyOptions {
+                ordering: SymmetricOrdering::Identity,
+                ..options.clone()
+            },
+        )?;
+        Ok(Renumbered {
+            symbolic,
+            pattern: renumbered,
+            dest,
+            new_of,
+        })
+    }
+}
+
 /// The approximate-minimum-degree ordering (faer's, with its default control) of the symmetric
 /// pattern $P + P^\top$ of the square `pattern` (either triangle, or both, may be stored), as
 /// `fwd` with `fwd[i]` the old index of new row `i`: the ordering [`SymmetricOrdering::Amd`]
@@ -315,7 +407,7 @@ pub(crate) fn amd_order(
     Ok(fwd)
 }
 
-fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError> {
+pub(crate) fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError> {
     if fwd.len() != n {
         return Err(SolveError::InvalidOrdering { n });
     }

@@ -21,9 +21,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRe
 use faer::{Mat, MatRef};
 use glam::DVec3;
 
-use super::cholesky::{
-    amd_order, check_finite, Cholesky, CholeskyOptions, SymbolicCholesky, SymmetricOrdering,
-};
+use super::cholesky::{check_finite, Cholesky, CholeskyOptions, Renumbered, SymbolicCholesky};
 use super::{sym_lower_mul_add, SolveError};
 
 /// The condition on one vertex of a (vector-valued) Dirichlet problem (Polthier Definition 21).
@@ -136,42 +134,6 @@ impl Fingerprint {
 struct Coupling {
     scatter: Vec<(usize, usize, usize)>,
     gather: Vec<(usize, usize, usize)>,
-}
-
-/// The lower-triangle pattern $P A P^\top$ of the lower-triangle pattern `a` under the
-/// renumbering `new_of` (old index → new), with sorted rows, and for each of its entries the
-/// position of the entry of `a` it comes from.
-fn permute_lower(
-    a: SymbolicSparseColMatRef<'_, usize>,
-    new_of: &[usize],
-) -> (SymbolicSparseColMat<usize>, Vec<usize>) {
-    let m = a.ncols();
-    let mut col_ptr = vec![0usize; m + 1];
-    for j in 0..m {
-        for &i in a.row_idx_of_col_raw(j) {
-            col_ptr[new_of[i].min(new_of[j]) + 1] += 1;
-        }
-    }
-    for c in 0..m {
-        col_ptr[c + 1] += col_ptr[c];
-    }
-    let mut next = col_ptr.clone();
-    let mut entries = vec![(0usize, 0usize); col_ptr[m]];
-    for j in 0..m {
-        for (pos, &i) in a.col_range(j).zip(a.row_idx_of_col_raw(j)) {
-            let (r, c) = (new_of[i].max(new_of[j]), new_of[i].min(new_of[j]));
-            entries[next[c]] = (r, pos);
-            next[c] += 1;
-        }
-    }
-    for c in 0..m {
-        entries[col_ptr[c]..col_ptr[c + 1]].sort_unstable();
-    }
-    let (row_idx, slots) = entries.into_iter().unzip();
-    (
-        SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx),
-        slots,
-    )
 }
 
 /// Value source of a reduced entry that has no stored counterpart in A (a missing diagonal).
@@ -407,32 +369,32 @@ impl DirichletSolver {
             }
         }
 
-        // With AMD the DOFs are renumbered in its elimination order here, once, and K is built
-        // in that numbering, so that faer factors it as it is: it would otherwise permute K on
-        // every refactorisation and the right-hand sides on every solve (about 3 ms of a
-        // Pinkall–Polthier step at 100k vertices). `dof_at` maps a DOF of the vertex numbering
-        // (`offset`) to its row of K.
+        // The DOFs are renumbered in the elimination order once, here, and K is built in that
+        // numbering (see `Renumbered`); `dof_at` maps a DOF of the vertex numbering (`offset`)
+        // to its row of K.
         let natural = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
-        let (k_pattern, dof_at, cholesky) = match options.cholesky.ordering {
-            SymmetricOrdering::Amd if m > 0 => {
-                let fwd = amd_order(natural.as_ref())?;
-                let mut inv = vec![0usize; m];
-                for (new, &old) in fwd.iter().enumerate() {
-                    inv[old] = new;
-                }
-                let (permuted, slots) = permute_lower(natural.as_ref(), &inv);
-                src = slots.iter().map(|&p| src[p]).collect();
-                if !decoupled {
-                    coef = slots.iter().map(|&p| coef[p]).collect();
-                }
-                dof_vertex = fwd.iter().map(|&old| dof_vertex[old]).collect();
-                let cholesky = CholeskyOptions {
-                    ordering: SymmetricOrdering::Identity,
-                    ..options.cholesky.clone()
-                };
-                (permuted, inv, cholesky)
+        let (k_pattern, dof_at, symbolic) = if m > 0 {
+            let r = Renumbered::new(natural.as_ref(), &options.cholesky)?;
+            let mut moved = vec![0; src.len()];
+            for (p, &q) in r.dest.iter().enumerate() {
+                moved[q] = src[p];
             }
-            _ => (natural, (0..m).collect(), options.cholesky.clone()),
+            src = moved;
+            if !decoupled {
+                let mut moved = vec![0.0; coef.len()];
+                for (p, &q) in r.dest.iter().enumerate() {
+                    moved[q] = coef[p];
+                }
+                coef = moved;
+            }
+            let mut moved = vec![0; m];
+            for (d, &v) in dof_vertex.iter().enumerate() {
+                moved[r.new_of[d]] = v;
+            }
+            dof_vertex = moved;
+            (r.pattern, r.new_of, Some(r.symbolic))
+        } else {
+            (natural, Vec::new(), None)
         };
         let mut coupling = Coupling::default();
         if decoupled && has_origin {
@@ -448,11 +410,6 @@ impl DirichletSolver {
             }
         }
         let nnz = src.len();
-        let symbolic = if m > 0 {
-            Some(SymbolicCholesky::new(k_pattern.as_ref(), &cholesky)?)
-        } else {
-            None
-        };
         Ok(DirichletSolver {
             n,
             dim,

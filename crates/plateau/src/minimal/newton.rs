@@ -75,10 +75,10 @@ use super::{IterationRecord, MinimalError};
 use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
 use crate::linalg::cg::{operator_cg, CgEnd};
+use crate::linalg::cholesky::{check_finite, Renumbered};
 use crate::linalg::nested_dissection::nested_dissection;
 use crate::linalg::{
-    Cholesky, CholeskyOptions, Condition, FactorScalar, SolveError, SymbolicCholesky,
-    SymmetricOrdering,
+    Cholesky, CholeskyOptions, Condition, FactorScalar, SolveError, SymmetricOrdering,
 };
 use crate::mesh::{subdivide, SurfaceMesh, VertexData, VertexId};
 
@@ -331,29 +331,37 @@ struct Block<T: FactorScalar> {
     n_dofs: usize,
     /// Shared with the thread of [`Block::new_in_background`].
     pattern: Arc<SymbolicSparseColMat<usize>>,
+    /// The values of the renumbered matrix (`Renumbered::pattern`).
     values: Vec<f64>,
     symbolic: Analysis,
     factor: Option<Cholesky<T>>,
 }
 
-/// A block's symbolic factorisation, possibly still running on another thread.
+/// A block's renumbering and symbolic factorisation, possibly still running on another thread.
 struct Analysis {
     /// The result once known; `Ok(None)` for a block without DOFs.
-    done: Result<Option<SymbolicCholesky>, SolveError>,
-    running: Option<std::thread::JoinHandle<Result<SymbolicCholesky, SolveError>>>,
+    done: Result<Option<Renumbered>, SolveError>,
+    running: Option<std::thread::JoinHandle<Result<Renumbered, SolveError>>>,
 }
 
 impl Analysis {
-    fn ready(symbolic: Option<SymbolicCholesky>) -> Self {
+    fn ready(symbolic: Option<Renumbered>) -> Self {
         Analysis {
             done: Ok(symbolic),
             running: None,
         }
     }
 
-    /// The symbolic factorisation, waiting for it if it is still running (a panic there is
-    /// resumed here).
-    fn get(&mut self) -> Result<Option<&SymbolicCholesky>, SolveError> {
+    /// The analysis if it has been waited for ([`Analysis::get`]).
+    fn known(&self) -> Option<&Renumbered> {
+        match (&self.running, &self.done) {
+            (None, Ok(Some(r))) => Some(r),
+            _ => None,
+        }
+    }
+
+    /// The analysis, waiting for it if it is still running (a panic there is resumed here).
+    fn get(&mut self) -> Result<Option<&Renumbered>, SolveError> {
         if let Some(handle) = self.running.take() {
             let r = handle
                 .join()
@@ -418,10 +426,8 @@ impl<T: FactorScalar> Block<T> {
     ) -> Result<Self, MinimalError> {
         let mut block = Self::layout(vertices, first, k);
         if let Some(options) = block.analysis_options(order) {
-            block.symbolic = Analysis::ready(Some(SymbolicCholesky::new(
-                (*block.pattern).as_ref(),
-                &options,
-            )?));
+            block.symbolic =
+                Analysis::ready(Some(Renumbered::new((*block.pattern).as_ref(), &options)?));
         }
         Ok(block)
     }
@@ -438,14 +444,14 @@ impl<T: FactorScalar> Block<T> {
         let mut block = Self::layout(vertices, first, k);
         if let Some(options) = block.analysis_options(order) {
             let (pattern, on_thread) = (Arc::clone(&block.pattern), options.clone());
-            let analyse = move || SymbolicCholesky::new((*pattern).as_ref(), &on_thread);
+            let analyse = move || Renumbered::new((*pattern).as_ref(), &on_thread);
             block.symbolic = match std::thread::Builder::new().spawn(analyse) {
                 Ok(handle) => Analysis {
                     done: Ok(None),
                     running: Some(handle),
                 },
                 Err(_) => Analysis {
-                    done: SymbolicCholesky::new((*block.pattern).as_ref(), &options).map(Some),
+                    done: Renumbered::new((*block.pattern).as_ref(), &options).map(Some),
                     running: None,
                 },
             };
@@ -512,7 +518,7 @@ impl<T: FactorScalar> Block<T> {
         vertices: SymbolicSparseColMatRef<'_, usize>,
         column: impl Fn(usize, usize, usize) -> E,
     ) -> Result<bool, MinimalError> {
-        let Some(symbolic) = self.symbolic.get()? else {
+        let Some(analysis) = self.symbolic.get()? else {
             return Ok(true);
         };
         let mut out = 0;
@@ -525,20 +531,21 @@ impl<T: FactorScalar> Block<T> {
                     let first = if i == j { b } else { 0 };
                     let entry = column(s, j, self.first[j] + b);
                     for a in first..self.k[i] {
-                        self.values[out] = entry(i, self.first[i] + a);
+                        self.values[analysis.dest[out]] = entry(i, self.first[i] + a);
                         out += 1;
                     }
                 }
             }
         }
         debug_assert_eq!(out, self.values.len());
-        let a = SparseColMatRef::new((*self.pattern).as_ref(), &self.values);
-        let r = match &mut self.factor {
-            Some(f) => f.refactor(a),
-            None => Cholesky::<T>::factor_in(symbolic, a).map(|f| {
+        let a = SparseColMatRef::new(analysis.pattern.as_ref(), &self.values);
+        // The matrix is built on the analysed pattern: only its values need checking.
+        let r = check_finite(a).and_then(|()| match &mut self.factor {
+            Some(f) => f.refactor_analysed(a),
+            None => Cholesky::<T>::factor_in(&analysis.symbolic, a).map(|f| {
                 self.factor = Some(f);
             }),
-        };
+        });
         match r {
             Ok(()) => Ok(true),
             Err(SolveError::NotPositiveDefinite { .. }) => Ok(false),
@@ -582,10 +589,18 @@ impl<T: FactorScalar> Block<T> {
 
     /// `x ← K⁻¹ x` with the last factorisation.
     fn solve_in_place(&self, x: &mut [f64]) -> Result<(), SolveError> {
-        match &self.factor {
-            Some(f) => f.solve_in_place(MatMut::from_column_major_slice_mut(x, self.n_dofs, 1)),
-            None => Ok(()),
+        let (Some(f), Some(analysis)) = (&self.factor, self.symbolic.known()) else {
+            return Ok(());
+        };
+        let mut y = vec![0.0; self.n_dofs];
+        for (i, &xi) in x.iter().enumerate() {
+            y[analysis.new_of[i]] = xi;
         }
+        f.solve_in_place(MatMut::from_column_major_slice_mut(&mut y, self.n_dofs, 1))?;
+        for (i, xi) in x.iter_mut().enumerate() {
+            *xi = y[analysis.new_of[i]];
+        }
+        Ok(())
     }
 }
 
