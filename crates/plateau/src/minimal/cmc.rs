@@ -65,9 +65,8 @@ use super::StopReason;
 use super::{IterationRecord, MinimalError, MinimalProblem, MinimalResult, MinimalSettings};
 use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
-use crate::linalg::{
-    CholeskyOptions, Condition, Ldlt, SolveError, SymbolicCholesky, SymmetricOrdering,
-};
+use crate::linalg::cholesky::Renumbered;
+use crate::linalg::{CholeskyOptions, Condition, Ldlt, SolveError, SymmetricOrdering};
 use crate::mesh::{SurfaceMesh, VertexData, VertexId};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use glam::DMat3;
@@ -566,8 +565,10 @@ struct KktSystem {
     first: Vec<usize>,
     count: Vec<usize>,
     basis: Vec<[DVec3; 3]>,
-    /// The analysis of K's lower triangle (AMD), kept while the connectivity is.
-    symbolic: SymbolicCholesky,
+    /// K's lower triangle renumbered in its elimination order (AMD or nested dissection of the
+    /// vertices) with its analysis, kept while the connectivity is; `values` are in that order.
+    analysis: Renumbered,
+    /// K's lower triangle in the vertex numbering (`first`), the order `fill` assembles in.
     matrix_pattern: SymbolicSparseColMat<usize>,
     values: Vec<f64>,
     stiffness: Vec<f64>,
@@ -600,7 +601,7 @@ impl KktSystem {
             _ => crate::linalg::cholesky::amd_order(p)?,
         };
         let ordering = SymmetricOrdering::Custom(dof_order(&order, &first, &count));
-        let symbolic = SymbolicCholesky::new(
+        let analysis = Renumbered::new(
             matrix_pattern.as_ref(),
             &CholeskyOptions {
                 ordering,
@@ -612,7 +613,7 @@ impl KktSystem {
             first,
             count,
             basis,
-            symbolic,
+            analysis,
             matrix_pattern,
             values: vec![0.0; nnz],
             stiffness: vec![0.0; slots],
@@ -624,7 +625,7 @@ impl KktSystem {
     }
 
     fn dofs(&self) -> usize {
-        self.symbolic.n()
+        self.analysis.symbolic.n()
     }
 
     /// The admissible components $B_v^\top g_v$ of a vertex field, in DOF order.
@@ -712,7 +713,7 @@ impl KktSystem {
                     let mb = block * self.basis[j][b];
                     for a in 0..self.count[i] {
                         if self.first[i] + a >= col {
-                            self.values[cursor[col]] = self.basis[i][a].dot(mb);
+                            self.values[self.analysis.dest[cursor[col]]] = self.basis[i][a].dot(mb);
                             cursor[col] += 1;
                         }
                     }
@@ -722,8 +723,22 @@ impl KktSystem {
         debug_assert!(cursor.iter().zip(&col_ptr[1..]).all(|(c, e)| c == e));
     }
 
+    /// K in its elimination order (see `analysis`).
     fn matrix(&self) -> SparseColMatRef<'_, usize, f64> {
-        SparseColMatRef::new(self.matrix_pattern.as_ref(), &self.values)
+        SparseColMatRef::new(self.analysis.pattern.as_ref(), &self.values)
+    }
+
+    /// $K z$ for `z` in the DOF numbering of [`KktSystem::restrict`].
+    #[cfg(test)]
+    fn mul(&self, z: &[f64]) -> Vec<f64> {
+        let row = &self.analysis.new_of;
+        let mut zr = vec![0.0; z.len()];
+        for (i, &zi) in z.iter().enumerate() {
+            zr[row[i]] = zi;
+        }
+        let mut kz = vec![0.0; z.len()];
+        crate::linalg::sym_lower_mul_add_slice(self.matrix(), &zr, &mut kz, 1.0);
+        (0..z.len()).map(|i| kz[row[i]]).collect()
     }
 }
 
@@ -744,7 +759,7 @@ fn newton_direction(
 ) -> Result<Option<Vec<f64>>, MinimalError> {
     let factored = match ldlt {
         Some(f) => f.refactor(sys.matrix()),
-        None => Ldlt::factor(&sys.symbolic, sys.matrix()).map(|f| {
+        None => Ldlt::factor(&sys.analysis.symbolic, sys.matrix()).map(|f| {
             *ldlt = Some(f);
         }),
     };
@@ -761,20 +776,25 @@ fn newton_direction(
         return Ok(None);
     }
     let n = sys.dofs();
-    let mut rhs = faer::Mat::<f64>::from_fn(n, 2, |i, j| if j == 0 { ga[i] } else { gv[i] });
+    // Rows of K are in its elimination order (`Renumbered`).
+    let row = &sys.analysis.new_of;
+    let mut rhs = faer::Mat::<f64>::zeros(n, 2);
+    for i in 0..n {
+        rhs[(row[i], 0)] = ga[i];
+        rhs[(row[i], 1)] = gv[i];
+    }
     f.solve_in_place(rhs.as_mut())?;
+    let (p, q): (Vec<f64>, Vec<f64>) = (0..n).map(|i| (rhs[(row[i], 0)], rhs[(row[i], 1)])).unzip();
     let (mut vp, mut vq) = (0.0, 0.0);
     for (i, g) in gv.iter().enumerate() {
-        vp += g * rhs[(i, 0)];
-        vq += g * rhs[(i, 1)];
+        vp += g * p[i];
+        vq += g * q[i];
     }
     if !(vq.is_finite() && vp.is_finite()) || vq == 0.0 || (negative == 1) != (vq < 0.0) {
         return Ok(None);
     }
     let nu = (vp - defect) / vq;
-    Ok(Some(
-        (0..n).map(|i| nu * rhs[(i, 1)] - rhs[(i, 0)]).collect(),
-    ))
+    Ok(Some((0..n).map(|i| nu * q[i] - p[i]).collect()))
 }
 
 /// The Newton iteration of [`solve_cmc`] from the restored start `run.m`.
@@ -939,8 +959,7 @@ mod tests {
             let n = sys.dofs();
             let mut rng = Rng(11);
             let z: Vec<f64> = (0..n).map(|_| rng.next_f64()).collect();
-            let mut kz = vec![0.0; n];
-            crate::linalg::sym_lower_mul_add_slice(sys.matrix(), &z, &mut kz, 1.0);
+            let kz = sys.mul(&z);
             let h = 1e-6;
             let d = sys.extend(&z);
             let at = |t: f64| -> Positions {
@@ -974,9 +993,7 @@ mod tests {
         sys.linearise(&mesh, &pos, DVec3::ZERO).unwrap();
         let apply = |sys: &mut KktSystem, mu: f64, z: &[f64]| {
             sys.fill(0.7, mu);
-            let mut out = vec![0.0; z.len()];
-            crate::linalg::sym_lower_mul_add_slice(sys.matrix(), z, &mut out, 1.0);
-            out
+            sys.mul(z)
         };
         let t = DVec3::new(0.3, -1.2, 0.8);
         let z = sys.restrict(&VertexData::filled(mesh.n_vertices(), t));
