@@ -15,7 +15,7 @@
 use faer::sparse::SparseColMatRef;
 use faer::{MatMut, MatRef};
 
-use super::{sym_lower_mul_add_slice, SolveError};
+use super::{square, sym_lower_mul_add_slice, SolveError};
 
 /// Preconditioner of [`conjugate_gradient`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -243,14 +243,7 @@ pub fn conjugate_gradient(
     mut x: MatMut<'_, f64>,
     options: &CgOptions,
 ) -> Result<CgReport, SolveError> {
-    let n = a.nrows();
-    if a.ncols() != n {
-        return Err(SolveError::DimensionMismatch {
-            what: "matrix columns",
-            expected: n,
-            got: a.ncols(),
-        });
-    }
+    let n = square(a.nrows(), a.ncols())?;
     for (what, got) in [("rhs rows", b.nrows()), ("solution rows", x.nrows())] {
         if got != n {
             return Err(SolveError::DimensionMismatch {

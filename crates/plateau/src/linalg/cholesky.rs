@@ -23,7 +23,7 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
-use super::SolveError;
+use super::{square, SolveError};
 
 /// The fill-reducing ordering used by the symbolic analysis.
 ///
@@ -115,14 +115,7 @@ impl SymbolicCholesky {
         pattern: SymbolicSparseColMatRef<'_, usize>,
         options: &CholeskyOptions,
     ) -> Result<Self, SolveError> {
-        let n = pattern.nrows();
-        if pattern.ncols() != n {
-            return Err(SolveError::DimensionMismatch {
-                what: "matrix columns",
-                expected: n,
-                got: pattern.ncols(),
-            });
-        }
+        let n = square(pattern.nrows(), pattern.ncols())?;
         let params = fc::CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: options.supernodal,
             ..Default::default()
@@ -385,14 +378,7 @@ impl Renumbered {
 pub(crate) fn amd_order(
     pattern: SymbolicSparseColMatRef<'_, usize>,
 ) -> Result<Vec<usize>, SolveError> {
-    let n = pattern.nrows();
-    if pattern.ncols() != n {
-        return Err(SolveError::DimensionMismatch {
-            what: "matrix columns",
-            expected: n,
-            got: pattern.ncols(),
-        });
-    }
+    let n = square(pattern.nrows(), pattern.ncols())?;
     let (mut fwd, mut inv) = (vec![0usize; n], vec![0usize; n]);
     let req =
         faer::sparse::linalg::amd::order_maybe_unsorted_scratch::<usize>(n, pattern.compute_nnz());

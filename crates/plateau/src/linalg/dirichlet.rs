@@ -22,7 +22,7 @@ use faer::{Mat, MatRef};
 use glam::DVec3;
 
 use super::cholesky::{check_finite, Cholesky, CholeskyOptions, Renumbered, SymbolicCholesky};
-use super::{sym_lower_mul_add, SolveError};
+use super::{square, sym_lower_mul_add, SolveError};
 
 /// The condition on one vertex of a (vector-valued) Dirichlet problem (Polthier Definition 21).
 ///
@@ -217,14 +217,7 @@ impl DirichletSolver {
         dim: usize,
         options: &DirichletOptions,
     ) -> Result<Self, SolveError> {
-        let n = pattern.nrows();
-        if pattern.ncols() != n {
-            return Err(SolveError::DimensionMismatch {
-                what: "matrix columns",
-                expected: n,
-                got: pattern.ncols(),
-            });
-        }
+        let n = square(pattern.nrows(), pattern.ncols())?;
         if conditions.len() != n {
             return Err(SolveError::DimensionMismatch {
                 what: "conditions",
@@ -778,14 +771,7 @@ impl NeumannSolver {
         dim: usize,
         options: &DirichletOptions,
     ) -> Result<Self, SolveError> {
-        let n = pattern.nrows();
-        if pattern.ncols() != n {
-            return Err(SolveError::DimensionMismatch {
-                what: "matrix columns",
-                expected: n,
-                got: pattern.ncols(),
-            });
-        }
+        let n = square(pattern.nrows(), pattern.ncols())?;
         let (component, n_components) = components(pattern);
         let mut conditions = vec![Condition::Free; n];
         let mut pinned = vec![false; n_components];

@@ -31,7 +31,9 @@ use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat};
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
 use super::ldlt::Ldlt;
-use super::{sym_lower_mul_add_slice, Cholesky, CholeskyOptions, SolveError, SymbolicCholesky};
+use super::{
+    square, sym_lower_mul_add_slice, Cholesky, CholeskyOptions, SolveError, SymbolicCholesky,
+};
 
 /// The mass matrix $M$ of the generalised problem.
 #[derive(Clone, Copy, Debug)]
@@ -353,15 +355,7 @@ pub fn eigs_shift_invert(
     mass: Mass<'_>,
     options: &EigenOptions,
 ) -> Result<Eigenpairs, EigenError> {
-    let n = l.nrows();
-    if l.ncols() != n {
-        return Err(SolveError::DimensionMismatch {
-            what: "matrix columns",
-            expected: n,
-            got: l.ncols(),
-        }
-        .into());
-    }
+    let n = square(l.nrows(), l.ncols())?;
     if let Mass::Full(m) = mass {
         if m.ncols() != m.nrows() {
             return Err(SolveError::DimensionMismatch {

@@ -38,6 +38,19 @@ pub use ldlt::{Inertia, Ldlt};
 use faer::sparse::SparseColMatRef;
 use faer::{MatMut, MatRef};
 
+/// The dimension n of an n×n matrix, or [`SolveError::DimensionMismatch`] naming its columns.
+pub(crate) fn square(nrows: usize, ncols: usize) -> Result<usize, SolveError> {
+    if ncols == nrows {
+        Ok(nrows)
+    } else {
+        Err(SolveError::DimensionMismatch {
+            what: "matrix columns",
+            expected: nrows,
+            got: ncols,
+        })
+    }
+}
+
 /// $Y \mathrel{+}= \alpha A X$ for a symmetric `a` (n×n) of which only the lower triangle is read;
 /// `x` and `y` are n×k.
 pub(crate) fn sym_lower_mul_add(
