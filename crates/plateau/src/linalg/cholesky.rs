@@ -12,6 +12,11 @@
 //! kept between refactorisations and takes the parallelism as an argument instead of reading the
 //! global setting; see `benches/results/2026-12-13-solver.md` for the measured difference. Only
 //! the lower triangle of the matrix is read.
+//!
+//! Callers that refactor one pattern many times (the Dirichlet solver, Newton's blocks, the CMC
+//! system) renumber it once into its elimination order (`Renumbered`) and factor it under the
+//! identity, which faer then neither permutes per factorisation nor per solve. Factors of 4 MiB or
+//! more ask for transparent huge pages (Linux), since every solve streams through them twice.
 
 use std::sync::Arc;
 
