@@ -109,7 +109,7 @@ fn triangle_frame(x: [DVec3; 3]) -> Option<(DVec3, f64, [DVec3; 3])> {
 }
 
 /// The 3×3 blocks $\partial^2 A/\partial x_k\partial x_j$ of the area Hessian of one triangle with
-/// corners $x_0, x_1, x_2$, `[k][j]`.
+/// corners $x_0, x_1, x_2$.
 ///
 /// With $e_k = x_{k+2} - x_{k+1}$ the edge opposite corner k, n the unit normal and A the area,
 /// $\nabla_k A = \tfrac12 n\times e_k$ (Polthier eq. (3.3)); differentiating, with
@@ -117,7 +117,13 @@ fn triangle_frame(x: [DVec3; 3]) -> Option<(DVec3, f64, [DVec3; 3])> {
 /// $$\frac{\partial^2 A}{\partial x_k\partial x_j} = \tfrac12 s_{kj}[n]_\times
 /// \;-\; \frac{1}{4A}[e_k]_\times(I - nn^\top)[e_j]_\times,$$
 /// where $s_{kj} = +1$ if $j = k+2$, $-1$ if $j = k+1$, $0$ if $j = k$ (indices mod 3).
-fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
+///
+/// Returned as the three diagonal blocks $\partial^2 A/\partial x_k^2$ and the three blocks
+/// $\partial^2 A/\partial x_k\partial x_{k+1}$; the other three are their transposes (the
+/// Hessian is symmetric, and the transpose is exact: $m(j, k) = m(k, j)^\top$ entry by entry,
+/// and $s_{jk}[n]_\times = (s_{kj}[n]_\times)^\top$). Two thirds of the nine blocks is what
+/// [`by_face`] moves per face.
+fn triangle_hessian(x: [DVec3; 3]) -> Option<([DMat3; 3], [DMat3; 3])> {
     let (n, two_area, e) = triangle_frame(x)?;
     let u: [DVec3; 3] = std::array::from_fn(|k| e[k].cross(n));
     let nx = skew(n);
@@ -127,20 +133,8 @@ fn triangle_hessian(x: [DVec3; 3]) -> Option<[[DMat3; 3]; 3]> {
     };
     let w = 0.5 / two_area;
     let upper: [DMat3; 3] = std::array::from_fn(|k| nx * -0.5 - m(k, (k + 1) % 3) * w);
-    // The Hessian is symmetric, and the transpose is exact: m(j, k) = m(k, j)ᵀ entry by entry,
-    // and s_jk [n]× = (s_kj [n]×)ᵀ.
-    let h = std::array::from_fn(|k| {
-        std::array::from_fn(|j| {
-            if j == k {
-                m(k, k) * -w
-            } else if j == (k + 1) % 3 {
-                upper[k]
-            } else {
-                upper[j].transpose()
-            }
-        })
-    });
-    Some(h)
+    let diagonal: [DMat3; 3] = std::array::from_fn(|k| m(k, k) * -w);
+    Some((diagonal, upper))
 }
 
 /// $a_k^\top(\partial^2 A/\partial x_k\partial x_j)\,a_j$ for the triangle's Hessian blocks of
@@ -198,14 +192,13 @@ impl AreaHessian {
         by_face(
             triangles.len(),
             |f| triangle_hessian(triangles[f].map(|v| pos[v])),
-            |f, h| {
+            |f, (diagonal, upper)| {
                 let t = triangles[f];
                 for k in 0..3 {
-                    let k1 = (k + 1) % 3;
                     let [a, b] = slots[3 * f + k]; // halfedge k: corner k → k+1
-                    blocks[a as usize] += h[k][k1];
-                    blocks[b as usize] += h[k1][k];
-                    blocks[diag[t[k].idx()] as usize] += h[k][k];
+                    blocks[a as usize] += upper[k];
+                    blocks[b as usize] += upper[k].transpose();
+                    blocks[diag[t[k].idx()] as usize] += diagonal[k];
                 }
             },
         )
