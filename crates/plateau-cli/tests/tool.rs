@@ -538,24 +538,23 @@ fn circles_too_far_apart_for_a_catenoid_end_not_converged_with_the_neck_pinched(
 }
 
 /// The helicoid example on an `nt` × 4 grid, solved by Newton at the given volume about the
-/// origin (a constant-mean-curvature problem whose triangles collapse against the boundary).
+/// origin without edge flips (a constant-mean-curvature problem whose triangles then collapse
+/// against the boundary).
 fn helicoid_at_volume(dir: &Path, nt: usize, volume: f64) -> std::path::PathBuf {
     let grid = format!("ns = 4, nt = {nt}");
     let problem = example_variant(dir, "helicoid", "ns = 8, nt = 32", &grid);
     let src = std::fs::read_to_string(&problem).unwrap();
     let src = src.replace("method = \"pinkall-polthier\"", "method = \"newton\"");
-    std::fs::write(
-        &problem,
-        format!("{src}\n[constraint]\nvolume = {volume}\n"),
-    )
-    .unwrap();
+    let extra =
+        format!("[constraint]\nvolume = {volume}\n\n[refinement]\ndelaunay_flips = false\n");
+    std::fs::write(&problem, format!("{src}\n{extra}")).unwrap();
     problem
 }
 
 #[test]
 fn a_volume_constrained_run_that_stays_indefinite_writes_its_surface_and_says_why() {
-    // The 39 × 4 helicoid at volume 0.05: a triangle collapses against the boundary and no
-    // damping makes Newton's system definite. The run must not be lost: exit 1, the surface,
+    // The 39 × 4 helicoid at volume 0.05 without flips: a triangle collapses against the
+    // boundary and no damping makes Newton's system definite. The run must not be lost: exit 1, the surface,
     // picture and report written, the reason named, and no `--resume` hint (it would end alike).
     let dir = tempfile::tempdir().unwrap();
     let problem = helicoid_at_volume(dir.path(), 39, 0.05);
@@ -581,8 +580,8 @@ fn a_volume_constrained_run_that_stays_indefinite_writes_its_surface_and_says_wh
 
 #[test]
 fn the_pinching_hint_of_a_volume_constrained_run_speaks_of_its_volume() {
-    // The 41 × 4 helicoid at volume 0.2 crawls on a collapsed triangle to the iteration limit
-    // with its gradient grown: the hint may not send a CMC user to minimal surfaces and catenoids.
+    // The 41 × 4 helicoid at volume 0.2 without flips crawls on a collapsed triangle to the
+    // iteration limit with its gradient grown: the hint may not send a CMC user to minimal surfaces and catenoids.
     let dir = tempfile::tempdir().unwrap();
     let problem = helicoid_at_volume(dir.path(), 41, 0.2);
     let out = plateau(&["solve", s(&problem), "--out", s(&dir.path().join("out"))]);

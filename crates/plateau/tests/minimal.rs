@@ -792,12 +792,16 @@ fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
 
 #[test]
 fn an_indefinite_newton_system_under_a_volume_constraint_ends_the_run_with_its_surface() {
-    // The 39 × 4 helicoid at volume 0.05 about the origin: Newton at fixed volume (which opens
-    // no triangle) presses a triangle flat against the boundary until no damping makes its
-    // system definite. The run stops there with its last surface, on the level set.
+    // The 39 × 4 helicoid at volume 0.05 about the origin, without edge flips: Newton at fixed
+    // volume presses a triangle flat against the boundary until no damping makes its system
+    // definite. The run stops there with its last surface, on the level set.
     let (problem, s) = helicoid_example_on_grid(39, 4);
     let cmc = minimal::CmcProblem::new(minimal_problem(&s), 0.05, DVec3::ZERO).unwrap();
-    let r = minimal::solve_cmc(&cmc, &solver_settings(&problem))
+    let settings = MinimalSettings {
+        delaunay_flips: false,
+        ..solver_settings(&problem)
+    };
+    let r = minimal::solve_cmc(&cmc, &settings)
         .expect("an indefinite Newton system is a stop reason, not an error");
     assert_eq!(r.result.stop, StopReason::Indefinite);
     assert!(!r.result.converged);
@@ -812,6 +816,44 @@ fn an_indefinite_newton_system_under_a_volume_constraint_ends_the_run_with_its_s
         angle < 1e-3f64.to_radians(),
         "smallest angle {}°",
         angle.to_degrees()
+    );
+}
+
+#[test]
+fn edge_flips_let_the_volume_constrained_helicoid_converge() {
+    // The same problem with flips (the default): when Newton's system stays indefinite or
+    // Newton crawls on a non-Delaunay connectivity, the edges are flipped towards Delaunay and
+    // the surface is brought back to the volume. It converges, with healthy triangles and a
+    // lower area than the collapsed surface the run without flips stops on.
+    let (problem, s) = helicoid_example_on_grid(39, 4);
+    let cmc = minimal::CmcProblem::new(minimal_problem(&s), 0.05, DVec3::ZERO).unwrap();
+    let settings = solver_settings(&problem);
+    let r = minimal::solve_cmc(&cmc, &settings).unwrap();
+    let stuck = minimal::solve_cmc(
+        &cmc,
+        &MinimalSettings {
+            delaunay_flips: false,
+            ..settings.clone()
+        },
+    )
+    .unwrap();
+    assert!(r.result.converged, "{:?}", r.result.stop);
+    assert!(r.result.gradient_ratio <= problem.solver.tolerance);
+    assert!(r.result.flips > 0 && r.result.levels[0].flips == r.result.flips);
+    assert_eq!(r.result.mesh.n_faces(), s.mesh.n_faces());
+    assert!((r.volume - 0.05).abs() < 1e-12, "volume {}", r.volume);
+    assert!((geometry::cone_volume(&r.result.mesh, &r.result.positions) - r.volume).abs() < 1e-12);
+    let angle = geometry::min_angle(&r.result.mesh, &r.result.positions).unwrap();
+    assert!(
+        angle > 1f64.to_radians(),
+        "smallest angle {}°",
+        angle.to_degrees()
+    );
+    assert!(
+        r.result.final_area < stuck.result.final_area - 1e-3,
+        "{} vs {}",
+        r.result.final_area,
+        stuck.result.final_area
     );
 }
 

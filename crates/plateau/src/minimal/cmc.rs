@@ -38,6 +38,15 @@
 //! 1e-10: n = 8, 16, 32 (386, 1538, 6146 vertices) take 12, 16–26 and 25 iterations, 0.05, 0.4–0.7
 //! and 3.5–5 s (2 cores).
 //!
+//! **Edge flips** (with `MinimalSettings::delaunay_flips`): when no damping makes the system
+//! definite, or Newton takes three shortened steps in a row, on a connectivity that
+//! is not Delaunay, the edges are flipped towards Delaunay, the surface is brought back to the
+//! volume, and Newton goes on (at most 100 times). Without them the 39 × 4
+//! helicoid example at volume 0.05 collapses a triangle against its boundary and stops with an
+//! indefinite system; with them it converges, as do 18 of 21 such variants (grids 36–42 × 4,
+//! volumes 0.05, 0.1, 0.2), against none without. Collapsed boundary triangles are not opened
+//! here, unlike in [`solve_minimal`](super::solve_minimal).
+//!
 //! **Nonlinear conjugate gradients** ([`CmcMethod::Ncg`]): Polak–Ribière+, as in
 //! [`super::descent`], on the constraint manifold, the search direction built from r, which is
 //! tangent to the level set of the volume.
@@ -331,7 +340,17 @@ struct CmcRun<'a> {
     history: Vec<IterationRecord>,
     area_increases: Vec<AreaIncrease>,
     already_converged: bool,
-    observer: Box<dyn FnMut(&IterationRecord) + 'a>,
+    observer: &'a mut dyn FnMut(&IterationRecord),
+}
+
+/// What a [`CmcRun`] carries from one connectivity to the next (the run itself borrows its mesh
+/// and conditions).
+struct CmcState {
+    m: Positions,
+    area: f64,
+    gradient_norm: f64,
+    history: Vec<IterationRecord>,
+    area_increases: Vec<AreaIncrease>,
 }
 
 impl CmcRun<'_> {
@@ -443,89 +462,124 @@ pub fn solve_cmc_using<'a>(
         .collect();
     check_degenerate(mesh, &start, settings.degenerate_tolerance, 0)?;
     let initial_volume = cone_volume_about(mesh, &start, problem.reference).0;
-    let level_at = |iteration| VolumeLevel {
-        base: Conditions {
-            mesh,
-            conditions: &mp.conditions,
-        },
-        target: problem.volume,
-        reference: problem.reference,
-        lambda: 0.0,
-        iteration,
-    };
-    let level = level_at(0);
+    let level = volume_level(mesh, &mp.conditions, problem, 0);
     let m = level.restore(start)?;
     check_degenerate(mesh, &m, settings.degenerate_tolerance, 0)?;
     let g0 = max_norm(&lagrangian_gradient(&level, &m).0);
     let lengths = geometry::edge_lengths(mesh, &m);
     let mean_edge = lengths.as_slice().iter().sum::<f64>() / lengths.len().max(1) as f64;
     let area = geometry::total_area(mesh, &m);
-    let mut run = CmcRun {
-        level,
-        settings,
+    let already_converged = g0 <= settings.absolute_tolerance * mean_edge;
+    let mut observer = observer;
+    let mut state = CmcState {
+        m,
         area,
         gradient_norm: g0,
-        initial_gradient_norm: g0,
         history: Vec::new(),
         area_increases: Vec::new(),
-        already_converged: g0 <= settings.absolute_tolerance * mean_edge,
-        observer: Box::new(observer),
-        m,
     };
-    let stop = match method {
-        CmcMethod::Newton => newton_iterations(&mut run)?,
-        CmcMethod::Ncg => {
-            let mut level = level_at(1);
-            descend(
-                mesh,
-                &mut level,
-                &mut run,
-                Descent::PolakRibiere,
-                settings.degenerate_tolerance,
-            )?
+    // The connectivity: the problem's, or after edge flips.
+    let mut current = mesh.clone();
+    let (mut flips, mut flip_rounds) = (0, 0);
+    let stop = loop {
+        let mut run = CmcRun {
+            level: volume_level(&current, &mp.conditions, problem, 0),
+            settings,
+            m: state.m,
+            area: state.area,
+            gradient_norm: state.gradient_norm,
+            initial_gradient_norm: g0,
+            history: state.history,
+            area_increases: state.area_increases,
+            already_converged,
+            observer: &mut observer,
+        };
+        let may_flip = settings.delaunay_flips && flip_rounds < CMC_FLIP_ROUNDS;
+        let end = match method {
+            CmcMethod::Newton => newton_iterations(&mut run, may_flip)?,
+            CmcMethod::Ncg => {
+                let mut level = volume_level(&current, &mp.conditions, problem, 1);
+                CmcNewtonEnd::Done(descend(
+                    &current,
+                    &mut level,
+                    &mut run,
+                    Descent::PolakRibiere,
+                    settings.degenerate_tolerance,
+                )?)
+            }
+        };
+        state = CmcState {
+            m: run.m,
+            area: run.area,
+            gradient_norm: run.gradient_norm,
+            history: run.history,
+            area_increases: run.area_increases,
+        };
+        if let CmcNewtonEnd::Done(stop) = end {
+            break stop;
         }
+        // Newton's system stayed indefinite, or Newton crawled, typically on a collapsing
+        // triangle: flip towards Delaunay as `solve_minimal` does, bring the flipped surface
+        // back to the volume, and go on.
+        flip_rounds += 1;
+        let out = geometry::delaunay_flips(&current, &state.m, CMC_FLIP_TOLERANCE, usize::MAX)
+            .map_err(|e| MinimalError::Flip(e.to_string()))?;
+        flips += out.flips;
+        current = out.mesh;
+        let level = volume_level(&current, &mp.conditions, problem, state.history.len());
+        state.m = level.restore(state.m)?;
+        state.area = geometry::total_area(&current, &state.m);
+        state.gradient_norm = max_norm(&lagrangian_gradient(&level, &state.m).0);
     };
-    let stop = if run.already_converged {
+    let ratio = if g0 > 0.0 {
+        state.gradient_norm / g0
+    } else {
+        0.0
+    };
+    let stop = if already_converged {
         StopReason::AlreadyConverged
-    } else if run.converged() {
+    } else if ratio <= settings.tolerance {
         StopReason::Converged
     } else {
         stop.unwrap_or(StopReason::MaxIterations)
     };
-    let volume = cone_volume_about(mesh, &run.m, problem.reference).0;
-    let multiplier = lagrangian_gradient(&run.level, &run.m).1;
-    let ratio = run.ratio();
+    let volume = cone_volume_about(&current, &state.m, problem.reference).0;
+    let multiplier = lagrangian_gradient(
+        &volume_level(&current, &mp.conditions, problem, 0),
+        &state.m,
+    )
+    .1;
     let converged = matches!(stop, StopReason::Converged | StopReason::AlreadyConverged);
     let level = LevelRecord {
         level: 0,
-        vertices: mesh.n_vertices(),
-        faces: mesh.n_faces(),
-        iterations: run.history.len(),
-        flips: 0,
-        area: run.area,
+        vertices: current.n_vertices(),
+        faces: current.n_faces(),
+        iterations: state.history.len(),
+        flips,
+        area: state.area,
         gradient_ratio: ratio,
         converged,
         seconds: 0.0,
     };
     Ok(CmcResult {
         result: MinimalResult {
-            converged: matches!(stop, StopReason::Converged | StopReason::AlreadyConverged),
+            converged,
             stop,
-            iterations: run.history.len(),
-            history: run.history,
-            initial_gradient_norm: run.initial_gradient_norm,
-            final_gradient_norm: run.gradient_norm,
+            iterations: state.history.len(),
+            history: state.history,
+            initial_gradient_norm: g0,
+            final_gradient_norm: state.gradient_norm,
             gradient_ratio: ratio,
             initial_area: area,
-            final_area: run.area,
-            area_increases: run.area_increases,
+            final_area: state.area,
+            area_increases: state.area_increases,
             pinkall_polthier_seconds: 0.0,
             newton_seconds: 0.0,
             last_harmonic_map: None,
-            positions: run.m,
-            mesh: mesh.clone(),
-            conditions: problem.minimal.conditions.clone(),
-            flips: 0,
+            positions: state.m,
+            mesh: current,
+            conditions: mp.conditions.clone(),
+            flips,
             opened_triangles: 0,
             levels: vec![level],
         },
@@ -534,6 +588,23 @@ pub fn solve_cmc_using<'a>(
         multiplier,
         mean_curvature: 0.5 * multiplier,
     })
+}
+
+/// The volume level set of `problem` on a connectivity and its conditions; `iteration` is what a
+/// failed restoration reports (see [`VolumeLevel::iteration`]).
+fn volume_level<'a>(
+    mesh: &'a SurfaceMesh,
+    conditions: &'a [Condition],
+    problem: &CmcProblem,
+    iteration: usize,
+) -> VolumeLevel<'a> {
+    VolumeLevel {
+        base: Conditions { mesh, conditions },
+        target: problem.volume,
+        reference: problem.reference,
+        lambda: 0.0,
+        iteration,
+    }
 }
 
 /// Which method [`solve_cmc_using`] minimises with.
@@ -553,6 +624,15 @@ pub enum CmcMethod {
 const CMC_MIN_DAMPING: f64 = 1e-10;
 /// Largest damping tried before the Newton system is declared indefinite.
 const CMC_MAX_DAMPING: f64 = 1e8;
+/// Rounds of edge flips after an indefinite or crawling Newton (the bound of `solve_minimal`'s
+/// flip rounds); after them Newton goes on without.
+const CMC_FLIP_ROUNDS: usize = 100;
+/// The Delaunay tolerance of those flips (radians by which the opposite angles may exceed π),
+/// that of `solve_minimal`'s.
+const CMC_FLIP_TOLERANCE: f64 = 1e-3;
+/// Consecutive shortened Newton steps on a non-Delaunay connectivity after which it is flipped
+/// (Newton crawls while the minimisation collapses a triangle that a flip would remove).
+const CMC_CRAWL_STEPS: usize = 3;
 
 /// The Newton system of the volume-constrained area on the admissible DOFs of Definition 47:
 /// $K = B^\top\bigl(\nabla^2 A - \lambda\nabla^2\operatorname{vol}_c + \mu\,(L + M/\ell^2)\otimes I_3\bigr)B$
@@ -797,8 +877,18 @@ fn newton_direction(
     Ok(Some((0..n).map(|i| nu * q[i] - p[i]).collect()))
 }
 
-/// The Newton iteration of [`solve_cmc`] from the restored start `run.m`.
-fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, MinimalError> {
+/// How [`newton_iterations`] ended.
+enum CmcNewtonEnd {
+    /// With this stop (`None`: the run is done).
+    Done(Option<StopReason>),
+    /// On a connectivity that is not Delaunay: its system stayed indefinite, or it took
+    /// [`CMC_CRAWL_STEPS`] shortened steps in a row. Edge flips are wanted.
+    NeedsFlip,
+}
+
+/// The Newton iteration of [`solve_cmc`] from `run.m`; with `may_flip`, it hands an indefinite
+/// system or a crawl on a non-Delaunay connectivity back for edge flips.
+fn newton_iterations(run: &mut CmcRun<'_>, may_flip: bool) -> Result<CmcNewtonEnd, MinimalError> {
     let mesh = run.level.base.mesh;
     let conditions = run.level.base.conditions;
     let (reference, target) = (run.level.reference, run.level.target);
@@ -806,6 +896,7 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
     let mut sys = KktSystem::new(mesh, conditions, &run.m, settings.newton_ordering)?;
     let mut ldlt: Option<Ldlt> = None;
     let mut mu = settings.initial_damping.max(CMC_MIN_DAMPING);
+    let mut shortened = 0;
     while !run.done() {
         let x = run.m.clone();
         let ga_full = geometry::area_gradient(mesh, &x);
@@ -824,7 +915,11 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
             if mu > CMC_MAX_DAMPING {
                 // Typically a triangle has collapsed: the run ends there, not converged, with
                 // its last surface (as `solve_minimal` ends a level).
-                return Ok(Some(StopReason::Indefinite));
+                return Ok(if flippable(may_flip, mesh, &run.m) {
+                    CmcNewtonEnd::NeedsFlip
+                } else {
+                    CmcNewtonEnd::Done(Some(StopReason::Indefinite))
+                });
             }
             sys.fill(lambda, mu);
             match newton_direction(&mut sys, &mut ldlt, &ga, &gv, defect)? {
@@ -838,9 +933,13 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
         };
         let d = sys.extend(&delta);
         let Some((next, t)) = cmc_line_search(run, &ga_full, &gv_full, lambda, &d)? else {
-            return Ok(Some(StopReason::LineSearchFailed));
+            return Ok(CmcNewtonEnd::Done(Some(StopReason::LineSearchFailed)));
         };
         run.accept_with(next, Phase::Newton, Some(mu))?;
+        shortened = if t < 1.0 { shortened + 1 } else { 0 };
+        if shortened >= CMC_CRAWL_STEPS && flippable(may_flip, mesh, &run.m) {
+            return Ok(CmcNewtonEnd::NeedsFlip);
+        }
         mu = if t == 1.0 {
             // A damping that had to be raised is about what the next step needs as well.
             (mu * if retried { 0.25 } else { 0.1 }).max(CMC_MIN_DAMPING)
@@ -848,7 +947,12 @@ fn newton_iterations(run: &mut CmcRun<'_>) -> Result<Option<StopReason>, Minimal
             mu * 4.0
         };
     }
-    Ok(None)
+    Ok(CmcNewtonEnd::Done(None))
+}
+
+/// Whether edge flips may and can change the connectivity.
+fn flippable(may_flip: bool, mesh: &SurfaceMesh, pos: &Positions) -> bool {
+    may_flip && !geometry::is_delaunay(mesh, pos, CMC_FLIP_TOLERANCE)
 }
 
 /// Backtracking from the Newton displacement d: the first t = 1, ½, ¼, … whose trial point,
