@@ -790,13 +790,30 @@ fn an_indefinite_newton_system_ends_the_run_with_its_surface() {
     );
 }
 
+/// The helicoid example on an `nt` × 4 grid at the given volume about the origin.
+fn helicoid_at_volume(nt: usize, volume: f64) -> (plateau::problem::Problem, minimal::CmcProblem) {
+    let (problem, s) = helicoid_example_on_grid(nt, 4);
+    let cmc = minimal::CmcProblem::new(minimal_problem(&s), volume, DVec3::ZERO).unwrap();
+    (problem, cmc)
+}
+
+/// The run ended on the volume level set, and reports its surface's volume.
+fn assert_on_volume(r: &minimal::CmcResult, volume: f64) {
+    assert!((r.volume - volume).abs() < 1e-12, "volume {}", r.volume);
+    let measured = geometry::cone_volume(&r.result.mesh, &r.result.positions);
+    assert!(
+        (measured - r.volume).abs() < 1e-12,
+        "the reported volume {} is not the surface's {measured}",
+        r.volume
+    );
+}
+
 #[test]
 fn an_indefinite_newton_system_under_a_volume_constraint_ends_the_run_with_its_surface() {
     // The 39 × 4 helicoid at volume 0.05 about the origin, without edge flips: Newton at fixed
     // volume presses a triangle flat against the boundary until no damping makes its system
     // definite. The run stops there with its last surface, on the level set.
-    let (problem, s) = helicoid_example_on_grid(39, 4);
-    let cmc = minimal::CmcProblem::new(minimal_problem(&s), 0.05, DVec3::ZERO).unwrap();
+    let (problem, cmc) = helicoid_at_volume(39, 0.05);
     let settings = MinimalSettings {
         delaunay_flips: false,
         ..solver_settings(&problem)
@@ -806,11 +823,7 @@ fn an_indefinite_newton_system_under_a_volume_constraint_ends_the_run_with_its_s
     assert_eq!(r.result.stop, StopReason::Indefinite);
     assert!(!r.result.converged);
     assert!(r.result.iterations > 0 && r.result.iterations < problem.solver.max_iterations);
-    assert!((r.volume - 0.05).abs() < 1e-12, "volume {}", r.volume);
-    assert!(
-        (geometry::cone_volume(&r.result.mesh, &r.result.positions) - r.volume).abs() < 1e-12,
-        "the reported volume is not the surface's"
-    );
+    assert_on_volume(&r, 0.05);
     let angle = geometry::min_angle(&r.result.mesh, &r.result.positions).unwrap();
     assert!(
         angle < 1e-3f64.to_radians(),
@@ -825,8 +838,7 @@ fn edge_flips_let_the_volume_constrained_helicoid_converge() {
     // Newton crawls on a non-Delaunay connectivity, the edges are flipped towards Delaunay and
     // the surface is brought back to the volume. It converges, with healthy triangles and a
     // lower area than the collapsed surface the run without flips stops on.
-    let (problem, s) = helicoid_example_on_grid(39, 4);
-    let cmc = minimal::CmcProblem::new(minimal_problem(&s), 0.05, DVec3::ZERO).unwrap();
+    let (problem, cmc) = helicoid_at_volume(39, 0.05);
     let settings = solver_settings(&problem);
     let r = minimal::solve_cmc(&cmc, &settings).unwrap();
     let stuck = minimal::solve_cmc(
@@ -840,9 +852,8 @@ fn edge_flips_let_the_volume_constrained_helicoid_converge() {
     assert!(r.result.converged, "{:?}", r.result.stop);
     assert!(r.result.gradient_ratio <= problem.solver.tolerance);
     assert!(r.result.flips > 0 && r.result.levels[0].flips == r.result.flips);
-    assert_eq!(r.result.mesh.n_faces(), s.mesh.n_faces());
-    assert!((r.volume - 0.05).abs() < 1e-12, "volume {}", r.volume);
-    assert!((geometry::cone_volume(&r.result.mesh, &r.result.positions) - r.volume).abs() < 1e-12);
+    assert_eq!(r.result.mesh.n_faces(), cmc.minimal.mesh.n_faces());
+    assert_on_volume(&r, 0.05);
     let angle = geometry::min_angle(&r.result.mesh, &r.result.positions).unwrap();
     assert!(
         angle > 1f64.to_radians(),
