@@ -283,7 +283,7 @@ fn transpose(pattern: SymbolicSparseColMatRef<'_, usize>) -> SymbolicSparseColMa
 /// The lower-triangle pattern $P A P^\top$ of the lower-triangle pattern `a` under the
 /// renumbering `new_of` (old index → new), with sorted rows, and for each of its entries the
 /// position of the entry of `a` it comes from.
-pub(crate) fn permute_lower(
+fn permute_lower(
     a: SymbolicSparseColMatRef<'_, usize>,
     new_of: &[usize],
 ) -> (SymbolicSparseColMat<usize>, Vec<usize>) {
@@ -352,10 +352,7 @@ impl Renumbered {
         };
         let new_of = inverse_permutation(&fwd, n)?;
         let (renumbered, slots) = permute_lower(pattern, &new_of);
-        let mut dest = vec![0; slots.len()];
-        for (q, &p) in slots.iter().enumerate() {
-            dest[p] = q;
-        }
+        let dest = scatter(&(0..slots.len()).collect::<Vec<_>>(), &slots);
         let symbolic = SymbolicCholesky::new(
             renumbered.as_ref(),
             &CholeskyOptions {
@@ -370,6 +367,31 @@ impl Renumbered {
             new_of,
         })
     }
+
+    /// Per-entry data of the original pattern (`v[p]` for its entry p) in the order of the
+    /// renumbered one.
+    pub(crate) fn entries_to_new<T: Copy + Default>(&self, v: &[T]) -> Vec<T> {
+        scatter(v, &self.dest)
+    }
+
+    /// Per-row data of the original numbering (a right-hand side) in the renumbered one.
+    pub(crate) fn rows_to_new<T: Copy + Default>(&self, v: &[T]) -> Vec<T> {
+        scatter(v, &self.new_of)
+    }
+
+    /// Per-row data of the renumbered numbering (a solution) back in the original one.
+    pub(crate) fn rows_from_new<T: Copy>(&self, v: &[T]) -> Vec<T> {
+        self.new_of.iter().map(|&r| v[r]).collect()
+    }
+}
+
+/// `out[to[i]] = v[i]`.
+fn scatter<T: Copy + Default>(v: &[T], to: &[usize]) -> Vec<T> {
+    let mut out = vec![T::default(); v.len()];
+    for (&x, &t) in v.iter().zip(to) {
+        out[t] = x;
+    }
+    out
 }
 
 /// The approximate-minimum-degree ordering (faer's, with its default control) of the symmetric
@@ -398,7 +420,7 @@ pub(crate) fn amd_order(
     Ok(fwd)
 }
 
-pub(crate) fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError> {
+fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError> {
     if fwd.len() != n {
         return Err(SolveError::InvalidOrdering { n });
     }

@@ -368,23 +368,11 @@ impl DirichletSolver {
         let natural = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
         let (k_pattern, dof_at, symbolic) = if m > 0 {
             let r = Renumbered::new(natural.as_ref(), &options.cholesky)?;
-            let mut moved = vec![0; src.len()];
-            for (p, &q) in r.dest.iter().enumerate() {
-                moved[q] = src[p];
-            }
-            src = moved;
+            src = r.entries_to_new(&src);
             if !decoupled {
-                let mut moved = vec![0.0; coef.len()];
-                for (p, &q) in r.dest.iter().enumerate() {
-                    moved[q] = coef[p];
-                }
-                coef = moved;
+                coef = r.entries_to_new(&coef);
             }
-            let mut moved = vec![0; m];
-            for (d, &v) in dof_vertex.iter().enumerate() {
-                moved[r.new_of[d]] = v;
-            }
-            dof_vertex = moved;
+            dof_vertex = r.rows_to_new(&dof_vertex);
             (r.pattern, r.new_of, Some(r.symbolic))
         } else {
             (natural, Vec::new(), None)

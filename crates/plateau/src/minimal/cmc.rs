@@ -343,6 +343,15 @@ struct CmcRun<'a> {
     observer: &'a mut dyn FnMut(&IterationRecord),
 }
 
+/// `norm` relative to `initial` (0 when the initial gradient vanishes).
+fn gradient_ratio(norm: f64, initial: f64) -> f64 {
+    if initial > 0.0 {
+        norm / initial
+    } else {
+        0.0
+    }
+}
+
 /// What a [`CmcRun`] carries from one connectivity to the next (the run itself borrows its mesh
 /// and conditions).
 struct CmcState {
@@ -355,11 +364,7 @@ struct CmcState {
 
 impl CmcRun<'_> {
     fn ratio(&self) -> f64 {
-        if self.initial_gradient_norm > 0.0 {
-            self.gradient_norm / self.initial_gradient_norm
-        } else {
-            0.0
-        }
+        gradient_ratio(self.gradient_norm, self.initial_gradient_norm)
     }
     fn converged(&self) -> bool {
         self.already_converged || self.ratio() <= self.settings.tolerance
@@ -531,11 +536,7 @@ pub fn solve_cmc_using<'a>(
         state.area = geometry::total_area(&current, &state.m);
         state.gradient_norm = max_norm(&lagrangian_gradient(&level, &state.m).0);
     };
-    let ratio = if g0 > 0.0 {
-        state.gradient_norm / g0
-    } else {
-        0.0
-    };
+    let ratio = gradient_ratio(state.gradient_norm, g0);
     let stop = if already_converged {
         StopReason::AlreadyConverged
     } else if ratio <= settings.tolerance {
@@ -811,14 +812,10 @@ impl KktSystem {
     /// $K z$ for `z` in the DOF numbering of [`KktSystem::restrict`].
     #[cfg(test)]
     fn mul(&self, z: &[f64]) -> Vec<f64> {
-        let row = &self.analysis.new_of;
-        let mut zr = vec![0.0; z.len()];
-        for (i, &zi) in z.iter().enumerate() {
-            zr[row[i]] = zi;
-        }
         let mut kz = vec![0.0; z.len()];
+        let zr = self.analysis.rows_to_new(z);
         crate::linalg::sym_lower_mul_add_slice(self.matrix(), &zr, &mut kz, 1.0);
-        (0..z.len()).map(|i| kz[row[i]]).collect()
+        self.analysis.rows_from_new(&kz)
     }
 }
 
@@ -857,14 +854,10 @@ fn newton_direction(
     }
     let n = sys.dofs();
     // Rows of K are in its elimination order (`Renumbered`).
-    let row = &sys.analysis.new_of;
-    let mut rhs = faer::Mat::<f64>::zeros(n, 2);
-    for i in 0..n {
-        rhs[(row[i], 0)] = ga[i];
-        rhs[(row[i], 1)] = gv[i];
-    }
-    f.solve_in_place(rhs.as_mut())?;
-    let (p, q): (Vec<f64>, Vec<f64>) = (0..n).map(|i| (rhs[(row[i], 0)], rhs[(row[i], 1)])).unzip();
+    let an = &sys.analysis;
+    let mut rhs = [an.rows_to_new(ga), an.rows_to_new(gv)].concat();
+    f.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut rhs, n, 2))?;
+    let (p, q) = (an.rows_from_new(&rhs[..n]), an.rows_from_new(&rhs[n..]));
     let (mut vp, mut vq) = (0.0, 0.0);
     for (i, g) in gv.iter().enumerate() {
         vp += g * p[i];

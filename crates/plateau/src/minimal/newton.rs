@@ -585,14 +585,9 @@ impl<T: FactorScalar> Block<T> {
         let (Some(f), Some(analysis)) = (&self.factor, self.symbolic.known()) else {
             return Ok(());
         };
-        let mut y = vec![0.0; self.n_dofs];
-        for (i, &xi) in x.iter().enumerate() {
-            y[analysis.new_of[i]] = xi;
-        }
+        let mut y = analysis.rows_to_new(x);
         f.solve_in_place(MatMut::from_column_major_slice_mut(&mut y, self.n_dofs, 1))?;
-        for (i, xi) in x.iter_mut().enumerate() {
-            *xi = y[analysis.new_of[i]];
-        }
+        x.copy_from_slice(&analysis.rows_from_new(&y));
         Ok(())
     }
 }
