@@ -358,7 +358,7 @@ mod dirichlet {
 
     #[test]
     fn linear_boundary_data_extends_to_the_linear_function() {
-        for (nx, seed) in [(6, 1), (13, 2), (20, 3)] {
+        for (nx, seed) in [(6, 1), (13, 2), (20, 3), (24, 4)] {
             let (mesh, pos) = grid(nx, nx + 3, 0.7, seed);
             let l = cotan_laplacian(&mesh, &pos);
             let p = pos.as_slice();
@@ -370,14 +370,23 @@ mod dirichlet {
                 )
             };
             for dim in 1..=3 {
-                for force_coupled in [false, true] {
+                for (force_coupled, split_min) in [
+                    (false, None),
+                    (true, None),
+                    (false, Some(0)),
+                    (true, Some(0)),
+                ] {
                     let cond = boundary_fixed(&mesh, |v| lin(p[v]));
                     let opts = DirichletOptions {
                         force_coupled,
+                        split_min,
                         ..Default::default()
                     };
                     let mut s = DirichletSolver::new(l.symbolic(), &cond, dim, &opts).unwrap();
                     assert_eq!(s.is_decoupled(), !force_coupled);
+                    if nx == 24 && dim == 1 {
+                        assert_eq!(s.separator_len().is_some(), split_min.is_some());
+                    }
                     let x = s
                         .solve(l.as_ref(), Mat::zeros(p.len(), dim).as_ref())
                         .unwrap();
@@ -617,6 +626,168 @@ mod dirichlet {
                     "{ordering:?}, coupled {force_coupled}"
                 );
             }
+        }
+    }
+
+    /// Options that split every reduced system with a usable separator.
+    fn split_always(force_coupled: bool) -> DirichletOptions {
+        DirichletOptions {
+            force_coupled,
+            split_min: Some(0),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn a_system_split_across_a_separator_solves_as_the_whole_one() {
+        let (mesh, pos) = grid(60, 20, 0.6, 4);
+        let l = cotan_laplacian(&mesh, &pos);
+        let n = l.nrows();
+        let cond = boundary_fixed(&mesh, |v| {
+            DVec3::new((v as f64).cos(), 0.5, v as f64 * 1e-2)
+        });
+        let b = random_mat(n, 3, 11);
+        for force_coupled in [false, true] {
+            let whole_opts = DirichletOptions {
+                force_coupled,
+                split_min: None,
+                ..Default::default()
+            };
+            let mut whole = DirichletSolver::new(l.symbolic(), &cond, 3, &whole_opts).unwrap();
+            let mut split =
+                DirichletSolver::new(l.symbolic(), &cond, 3, &split_always(force_coupled)).unwrap();
+            assert_eq!(whole.separator_len(), None);
+            // One breadth-first level across the 59 × 19 interior grid, a curve of 19 to 38
+            // vertices (three unknowns each in the coupled system).
+            let sep = split.separator_len().expect("split");
+            let per_vertex = if force_coupled { 3 } else { 1 };
+            assert!(
+                (19 * per_vertex..=38 * per_vertex).contains(&sep),
+                "separator of {sep} unknowns"
+            );
+            let xw = whole.solve(l.as_ref(), b.as_ref()).unwrap();
+            let xs = split.solve(l.as_ref(), b.as_ref()).unwrap();
+            let scale = (0..n)
+                .flat_map(|i| (0..3).map(move |c| (i, c)))
+                .fold(0.0f64, |m, (i, c)| m.max(xw[(i, c)].abs()));
+            assert!(scale > 1.0);
+            assert_close(xs.as_ref(), xw.as_ref(), 1e-13 * scale);
+            // The split solution satisfies the equations at the free vertices: (L x − b)_v = 0.
+            let mut r = b.clone();
+            r *= -1.0;
+            let mut lx = Mat::<f64>::zeros(n, 3);
+            for j in 0..n {
+                for (&i, &v) in l
+                    .symbolic()
+                    .row_idx_of_col_raw(j)
+                    .iter()
+                    .zip(l.val_of_col(j))
+                {
+                    for c in 0..3 {
+                        lx[(i, c)] += v * xs[(j, c)];
+                    }
+                }
+            }
+            r += &lx;
+            for v in mesh.vertices().filter(|&v| !mesh.is_boundary_vertex(v)) {
+                for c in 0..3 {
+                    assert!(r[(v.idx(), c)].abs() < 1e-11 * scale, "residual at {v:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn two_components_are_split_between_them_and_solve_as_each_alone() {
+        let (mesh, pos) = grid(30, 20, 0.5, 7);
+        let l = cotan_laplacian(&mesh, &pos);
+        let n = l.nrows();
+        // Two copies of the mesh's matrix side by side, with different boundary data.
+        let mut triplets = Vec::new();
+        for j in 0..n {
+            for (&i, &v) in l
+                .symbolic()
+                .row_idx_of_col_raw(j)
+                .iter()
+                .zip(l.val_of_col(j))
+            {
+                triplets.push(faer::sparse::Triplet::new(i, j, v));
+                triplets.push(faer::sparse::Triplet::new(i + n, j + n, v));
+            }
+        }
+        let both =
+            SparseColMat::<usize, f64>::try_new_from_triplets(2 * n, 2 * n, &triplets).unwrap();
+        let first = boundary_fixed(&mesh, |v| DVec3::new(v as f64 * 1e-3, 1.0, 0.0));
+        let second = boundary_fixed(&mesh, |v| DVec3::new(0.0, (v as f64).sin(), -2.0));
+        let cond: Vec<Condition> = first.iter().chain(&second).cloned().collect();
+        let mut s = DirichletSolver::new(both.symbolic(), &cond, 3, &split_always(false)).unwrap();
+        assert_eq!(s.separator_len(), Some(0));
+        let x = s
+            .solve(both.as_ref(), Mat::zeros(2 * n, 3).as_ref())
+            .unwrap();
+        let whole = DirichletOptions {
+            split_min: None,
+            ..Default::default()
+        };
+        for (k, c) in [first, second].iter().enumerate() {
+            let alone = DirichletSolver::new(l.symbolic(), c, 3, &whole)
+                .unwrap()
+                .solve(l.as_ref(), Mat::zeros(n, 3).as_ref())
+                .unwrap();
+            assert_close(x.as_ref().subrows(k * n, n), alone.as_ref(), 1e-13);
+        }
+    }
+
+    #[test]
+    fn a_split_system_refactors_across_steps_as_a_fresh_one() {
+        let (mesh, pos1) = grid(30, 24, 0.5, 1);
+        let (_, pos2) = grid(30, 24, 0.5, 2);
+        let (l1, l2) = (cotan_laplacian(&mesh, &pos1), cotan_laplacian(&mesh, &pos2));
+        let p = pos1.as_slice();
+        let cond = boundary_fixed(&mesh, |v| p[v] + DVec3::Z * p[v].x * p[v].y);
+        let b = Mat::zeros(l1.nrows(), 3);
+        let mut s = DirichletSolver::new(l1.symbolic(), &cond, 3, &split_always(false)).unwrap();
+        assert!(s.separator_len().is_some());
+        s.solve(l1.as_ref(), b.as_ref()).unwrap();
+        let again = s.solve(l2.as_ref(), b.as_ref()).unwrap();
+        let whole = DirichletOptions {
+            split_min: None,
+            ..Default::default()
+        };
+        let fresh = DirichletSolver::new(l2.symbolic(), &cond, 3, &whole)
+            .unwrap()
+            .solve(l2.as_ref(), b.as_ref())
+            .unwrap();
+        assert_close(again.as_ref(), fresh.as_ref(), 1e-13);
+    }
+
+    #[test]
+    fn an_indefinite_split_system_names_the_vertex_in_either_half_or_the_separator() {
+        let (mesh, pos) = grid(24, 24, 0.3, 1);
+        let l0 = cotan_laplacian(&mesh, &pos);
+        let cond = boundary_fixed(&mesh, |_| DVec3::ZERO);
+        let interior: Vec<usize> = mesh
+            .vertices()
+            .filter(|&v| !mesh.is_boundary_vertex(v))
+            .map(|v| v.idx())
+            .collect();
+        // Every interior vertex in turn, so that the bad one lies in each half and in the
+        // separator: as in the unsplit case, every pivot before the bad one is positive.
+        for &bad in &interior {
+            let mut l = l0.clone();
+            let range = l.symbolic().col_range(bad);
+            let k = range.start
+                + l.symbolic().row_idx()[range]
+                    .iter()
+                    .position(|&i| i == bad)
+                    .unwrap();
+            l.val_mut()[k] = -50.0;
+            let mut s = DirichletSolver::new(l.symbolic(), &cond, 1, &split_always(false)).unwrap();
+            assert!(s.separator_len().is_some());
+            let err = s
+                .solve(l.as_ref(), Mat::zeros(l.nrows(), 1).as_ref())
+                .unwrap_err();
+            assert_eq!(err, SolveError::NotPositiveDefinite { column: bad });
         }
     }
 

@@ -187,8 +187,7 @@ pub fn heat_geodesic_distance(
         1,
         &DirichletOptions {
             cholesky: options.cholesky.clone(),
-            force_coupled: false,
-            reuse: None,
+            ..Default::default()
         },
     )?;
     let b = Mat::<f64>::from_fn(n, 1, |i, _| b.as_slice()[i]);

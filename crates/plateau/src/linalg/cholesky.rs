@@ -324,8 +324,9 @@ fn permute_lower(
 /// on every call otherwise: 2.7% of a Pinkall–Polthier step at 100k vertices, 7% of a flip-heavy
 /// helicoid run's Newton steps).
 #[derive(Debug)]
-pub(crate) struct Renumbered {
-    pub(crate) symbolic: SymbolicCholesky,
+pub(crate) struct Renumbered<A = SymbolicCholesky> {
+    /// The analysis of `pattern`.
+    pub(crate) symbolic: A,
     /// The renumbered lower-triangle pattern, rows sorted.
     pub(crate) pattern: SymbolicSparseColMat<usize>,
     /// Position in `pattern` of each stored entry of the original pattern.
@@ -350,18 +351,34 @@ impl Renumbered {
             SymmetricOrdering::Custom(fwd) => fwd.clone(),
             SymmetricOrdering::Identity => (0..n).collect(),
         };
-        let new_of = inverse_permutation(&fwd, n)?;
+        Renumbered::with_order(pattern, fwd, |p| {
+            SymbolicCholesky::new(
+                p,
+                &CholeskyOptions {
+                    ordering: SymmetricOrdering::Identity,
+                    ..options.clone()
+                },
+            )
+        })
+    }
+}
+
+impl<A> Renumbered<A> {
+    /// Renumbers the lower-triangle `pattern` by `fwd` (`fwd[i]` = old index of new row `i`,
+    /// checked) and analyses the result with `analyse`.
+    ///
+    /// # Errors
+    /// [`SolveError::InvalidOrdering`] if `fwd` is not a permutation, and those of `analyse`.
+    pub(crate) fn with_order(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        fwd: Vec<usize>,
+        analyse: impl FnOnce(SymbolicSparseColMatRef<'_, usize>) -> Result<A, SolveError>,
+    ) -> Result<Self, SolveError> {
+        let new_of = inverse_permutation(&fwd, pattern.nrows())?;
         let (renumbered, slots) = permute_lower(pattern, &new_of);
         let dest = scatter(&(0..slots.len()).collect::<Vec<_>>(), &slots);
-        let symbolic = SymbolicCholesky::new(
-            renumbered.as_ref(),
-            &CholeskyOptions {
-                ordering: SymmetricOrdering::Identity,
-                ..options.clone()
-            },
-        )?;
         Ok(Renumbered {
-            symbolic,
+            symbolic: analyse(renumbered.as_ref())?,
             pattern: renumbered,
             dest,
             new_of,
@@ -632,6 +649,17 @@ impl<T: FactorScalar> Cholesky<T> {
                 };
                 Err(SolveError::NotPositiveDefinite { column })
             }
+        }
+    }
+
+    /// The supernodal factor, if the analysis chose the supernodal factorisation and the last
+    /// factorisation succeeded.
+    pub(crate) fn supernodal(&self) -> Option<fc::supernodal::SupernodalLltRef<'_, usize, T>> {
+        match (self.symbolic.inner.faer.raw(), &self.failed) {
+            (fc::SymbolicCholeskyRaw::Supernodal(s), None) => {
+                Some(fc::supernodal::SupernodalLltRef::new(s, &self.values))
+            }
+            _ => None,
         }
     }
 

@@ -21,7 +21,8 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRe
 use faer::{Mat, MatRef};
 use glam::DVec3;
 
-use super::cholesky::{check_finite, Cholesky, CholeskyOptions, Renumbered, SymbolicCholesky};
+use super::cholesky::{check_finite, CholeskyOptions};
+use super::split::{Analysis, Factor};
 use super::{square, sym_lower_mul_add, SolveError};
 
 /// The condition on one vertex of a (vector-valued) Dirichlet problem (Polthier Definition 21).
@@ -60,7 +61,7 @@ impl Condition {
 }
 
 /// Options of a [`DirichletSolver`].
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DirichletOptions {
     /// Options of the sparse Cholesky factorisation of the reduced system.
     pub cholesky: CholeskyOptions,
@@ -70,6 +71,27 @@ pub struct DirichletOptions {
     /// Reuse the last numeric factorisation as a preconditioner for the next matrix on the same
     /// pattern instead of refactoring (see [`FactorReuse`]); `None` refactors on every solve.
     pub reuse: Option<FactorReuse>,
+    /// Reduced systems with at least this many unknowns are split across a vertex separator
+    /// into two halves factored and solved in parallel (one level of nested dissection, see
+    /// `linalg::split`; the ordering within each half is AMD whatever `cholesky.ordering` says);
+    /// `None` never splits. The result is the same up to rounding and does not depend on the
+    /// number of threads.
+    pub split_min: Option<usize>,
+}
+
+/// The default [`DirichletOptions::split_min`]: below it one factorisation on one thread is
+/// about as fast.
+pub const SPLIT_MIN_UNKNOWNS: usize = 20_000;
+
+impl Default for DirichletOptions {
+    fn default() -> Self {
+        DirichletOptions {
+            cholesky: CholeskyOptions::default(),
+            force_coupled: false,
+            reuse: None,
+            split_min: Some(SPLIT_MIN_UNKNOWNS),
+        }
+    }
 }
 
 /// Solving a matrix by conjugate gradients preconditioned with the exact factorisation of a
@@ -174,8 +196,8 @@ pub struct DirichletSolver {
     src: Vec<usize>,
     coef: Vec<f64>,
     k_values: Vec<f64>,
-    symbolic: Option<SymbolicCholesky>,
-    factor: Option<Cholesky>,
+    symbolic: Option<Analysis>,
+    factor: Option<Factor>,
     reuse: Option<FactorReuse>,
     last: SolveStats,
 }
@@ -210,7 +232,7 @@ impl DirichletSolver {
     /// [`SolveError::DimensionMismatch`] if `conditions.len() != n`, the pattern is not square or
     /// `dim` ∉ 1..=3; [`SolveError::NonFinite`] for a NaN/∞ in a condition;
     /// [`SolveError::InvalidCondition`] for a zero direction/normal; resource errors of
-    /// [`SymbolicCholesky::new`].
+    /// [`SymbolicCholesky::new`](super::SymbolicCholesky::new).
     pub fn new(
         pattern: SymbolicSparseColMatRef<'_, usize>,
         conditions: &[Condition],
@@ -367,7 +389,7 @@ impl DirichletSolver {
         // to its row of K.
         let natural = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
         let (k_pattern, dof_at, symbolic) = if m > 0 {
-            let r = Renumbered::new(natural.as_ref(), &options.cholesky)?;
+            let r = Analysis::renumber(natural.as_ref(), &options.cholesky, options.split_min)?;
             src = r.entries_to_new(&src);
             if !decoupled {
                 coef = r.entries_to_new(&coef);
@@ -425,6 +447,12 @@ impl DirichletSolver {
     /// coupled one).
     pub fn n_reduced(&self) -> usize {
         self.dof_vertex.len()
+    }
+
+    /// The number of unknowns of the separator when the reduced system is split in two halves
+    /// (see [`DirichletOptions::split_min`]), `None` when it is factored whole.
+    pub fn separator_len(&self) -> Option<usize> {
+        self.symbolic.as_ref().and_then(Analysis::separator)
     }
 
     /// How the last solve went: factored or preconditioned CG with how many iterations.
@@ -592,7 +620,7 @@ impl DirichletSolver {
                     None => {
                         let symbolic = self.symbolic.as_ref().expect("m > 0 has a symbolic factor");
                         self.factor = Some(
-                            Cholesky::factor(symbolic, kmat)
+                            Factor::new(symbolic, kmat)
                                 .map_err(|e| map_err(e, &self.dof_vertex))?,
                         );
                     }
@@ -633,7 +661,7 @@ impl DirichletSolver {
 /// `reuse.tolerance` within `reuse.max_iterations`, otherwise `None`.
 fn preconditioned_cg(
     k: SparseColMatRef<'_, usize, f64>,
-    p: &Cholesky,
+    p: &Factor,
     b: MatRef<'_, f64>,
     reuse: &FactorReuse,
 ) -> Result<Option<(Mat<f64>, usize)>, SolveError> {

@@ -1,0 +1,881 @@
+//! A sparse Cholesky factorisation split across a vertex separator into two halves that are
+//! factored and solved on two threads: one level of George's nested dissection, each half
+//! ordered by approximate minimum degree.
+//!
+//! Number the unknowns as $(P_0, P_1, S)$, where no entry of the symmetric positive definite
+//! matrix $A$ couples $P_0$ and $P_1$. Its Cholesky factor is then
+//!
+//! $$L = \begin{pmatrix} L_0 & & \\ & L_1 & \\ L_{S0} & L_{S1} & L_S \end{pmatrix},\qquad
+//!   L_i L_i^\top = A_{ii},\quad L_{Si} L_i^\top = A_{Si},\quad
+//!   L_S L_S^\top = A_{SS} - L_{S0}L_{S0}^\top - L_{S1}L_{S1}^\top .$$
+//!
+//! Half $i$ factors the principal submatrix $K_i$ of $A$ on $P_i \cup S$, positive definite as a
+//! principal submatrix of $A$, with the sparse supernodal Cholesky. Its factor is
+//! $\begin{pmatrix} L_i & \\ L_{Si} & M_i \end{pmatrix}$ with
+//! $M_i M_i^\top = A_{SS} - L_{Si}L_{Si}^\top$, so the separator's Schur complement is
+//! $M_0 M_0^\top + M_1 M_1^\top - A_{SS}$, an |S|×|S| matrix factored densely.
+//!
+//! A solve runs each half's forward substitution on $(b_i, 0)$, which leaves
+//! $y_i = -M_i^{-1} L_{Si} L_i^{-1} b_i$ in its separator rows; solves
+//! $L_S L_S^\top x_S = b_S + M_0 y_0 + M_1 y_1$; and runs each half's back substitution with
+//! $M_i^\top x_S$ in its separator rows, which returns $x_i$ there and $x_S$ in the separator.
+//!
+//! The separator is one level of a rooted level structure (breadth-first levels from a
+//! pseudo-peripheral vertex), the level that best balances the two halves. On the surface meshes
+//! of this crate it is a curve across the mesh: about 300 of the 99,856 unknowns of the
+//! Pinkall–Polthier benchmark. The result equals the unsplit factorisation's up to rounding, and
+//! depends only on the matrix, never on the number of threads: on one thread the halves run one
+//! after the other.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::{cholesky_in_place, LltError, LltRegularization};
+use faer::linalg::matmul::triangular::{matmul, BlockStructure};
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
+use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Spec};
+
+use super::cholesky::{
+    amd_order, Cholesky, CholeskyOptions, Renumbered, SymbolicCholesky, SymmetricOrdering,
+};
+use super::{square, SolveError};
+
+/// Separators of more than this many times √n of the n unknowns, or of more than
+/// [`MAX_SEPARATOR`], are not used. The dense work on the separator takes about |S|³ flops of
+/// wall time (each half's trailing block and its product, then the Schur complement's
+/// factorisation), which at |S| = c√n is c³n^{3/2}, against about 36 n^{3/2} for the whole sparse
+/// factorisation of a mesh Laplacian (measured at 100k unknowns), half of which the split saves.
+const MAX_SEPARATOR_PER_ROOT: f64 = 2.0;
+
+/// The largest separator used: its dense blocks take 5·|S|² values.
+const MAX_SEPARATOR: usize = 1_500;
+
+/// The smaller half must hold at least this fraction of the unknowns outside the separator, or
+/// the split would leave one thread most of the work.
+const MIN_HALF_FRACTION: usize = 4;
+
+/// Rounds of the pseudo-peripheral vertex search (George–Liu): each moves the root to a vertex of
+/// least degree in the last level while the eccentricity grows.
+const PERIPHERAL_ROUNDS: usize = 8;
+
+/// The analysis a factorisation of a renumbered pattern is built on: one sparse Cholesky, or two
+/// halves and a separator.
+#[derive(Clone, Debug)]
+pub(crate) enum Analysis {
+    Whole(SymbolicCholesky),
+    Split(Arc<SplitAnalysis>),
+}
+
+/// A numeric factorisation on an [`Analysis`].
+#[derive(Debug)]
+pub(crate) enum Factor {
+    Whole(Cholesky),
+    Split(Box<SplitCholesky>),
+}
+
+impl Analysis {
+    /// Renumbers the lower-triangle `pattern` into its elimination order and analyses it: split
+    /// across a separator when it has at least `split_min` unknowns and a usable separator, else
+    /// as [`Renumbered::new`] with `options`.
+    ///
+    /// # Errors
+    /// As [`SymbolicCholesky::new`].
+    pub(crate) fn renumber(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        options: &CholeskyOptions,
+        split_min: Option<usize>,
+    ) -> Result<Renumbered<Analysis>, SolveError> {
+        let n = square(pattern.nrows(), pattern.ncols())?;
+        let plan = match split_min {
+            Some(min) if n >= min && n >= 2 => split_order(pattern)?,
+            _ => None,
+        };
+        match plan {
+            Some(plan) => {
+                let sizes = plan.sizes;
+                Renumbered::with_order(pattern, plan.fwd, |p| {
+                    Ok(Analysis::Split(Arc::new(SplitAnalysis::new(p, sizes)?)))
+                })
+            }
+            None => {
+                let r = Renumbered::new(pattern, options)?;
+                Ok(Renumbered {
+                    symbolic: Analysis::Whole(r.symbolic),
+                    pattern: r.pattern,
+                    dest: r.dest,
+                    new_of: r.new_of,
+                })
+            }
+        }
+    }
+
+    /// The separator's size, if split.
+    pub(crate) fn separator(&self) -> Option<usize> {
+        match self {
+            Analysis::Whole(_) => None,
+            Analysis::Split(s) => Some(s.sizes[2]),
+        }
+    }
+}
+
+impl Factor {
+    /// Factors `a`, given on the analysed (renumbered) pattern with values already checked
+    /// finite.
+    ///
+    /// # Errors
+    /// [`SolveError::NotPositiveDefinite`] with the row of the failed pivot,
+    /// [`SolveError::OutOfMemory`].
+    pub(crate) fn new(
+        analysis: &Analysis,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<Self, SolveError> {
+        match analysis {
+            Analysis::Whole(s) => Cholesky::factor(s, a).map(Factor::Whole),
+            Analysis::Split(s) => SplitCholesky::factor(s, a).map(|f| Factor::Split(Box::new(f))),
+        }
+    }
+
+    /// Numeric refactorisation of `a` (the analysed pattern, values checked finite).
+    ///
+    /// # Errors
+    /// As [`Factor::new`].
+    pub(crate) fn refactor_analysed(
+        &mut self,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<(), SolveError> {
+        match self {
+            Factor::Whole(c) => c.refactor_analysed(a),
+            Factor::Split(c) => c.refactor(a),
+        }
+    }
+
+    /// Solves $A X = B$ in place for every column of `rhs`.
+    ///
+    /// # Errors
+    /// As [`Cholesky::solve_in_place`].
+    pub(crate) fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
+        match self {
+            Factor::Whole(c) => c.solve_in_place(rhs),
+            Factor::Split(c) => c.solve_in_place(rhs),
+        }
+    }
+}
+
+/// An elimination order with a separator: `fwd` numbers $P_0$, then $P_1$, then $S$ (each half in
+/// its own AMD order); `sizes` = (|P₀|, |P₁|, |S|).
+#[derive(Debug)]
+struct SplitPlan {
+    fwd: Vec<usize>,
+    sizes: [usize; 3],
+}
+
+/// The symmetric adjacency (diagonal dropped) of a pattern of which either triangle is read.
+fn adjacency(pattern: SymbolicSparseColMatRef<'_, usize>) -> (Vec<usize>, Vec<usize>) {
+    let n = pattern.ncols();
+    let mut ptr = vec![0usize; n + 1];
+    for j in 0..n {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            if i > j {
+                ptr[i + 1] += 1;
+                ptr[j + 1] += 1;
+            }
+        }
+    }
+    for v in 0..n {
+        ptr[v + 1] += ptr[v];
+    }
+    let mut next = ptr.clone();
+    let mut adj = vec![0usize; ptr[n]];
+    for j in 0..n {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            if i > j {
+                adj[next[i]] = j;
+                next[i] += 1;
+                adj[next[j]] = i;
+                next[j] += 1;
+            }
+        }
+    }
+    (ptr, adj)
+}
+
+/// Breadth-first levels from `root` over the vertices not yet `done`: fills `level` (relative to
+/// the root) and returns the vertices in visiting order with the number of levels.
+fn bfs(
+    root: usize,
+    ptr: &[usize],
+    adj: &[usize],
+    done: &[bool],
+    level: &mut [usize],
+    stamp: &mut [u32],
+    mark: u32,
+) -> (Vec<usize>, usize) {
+    let mut order = vec![root];
+    let mut queue = VecDeque::from([root]);
+    stamp[root] = mark;
+    level[root] = 0;
+    let mut depth = 1;
+    while let Some(v) = queue.pop_front() {
+        for &u in &adj[ptr[v]..ptr[v + 1]] {
+            if stamp[u] != mark && !done[u] {
+                stamp[u] = mark;
+                level[u] = level[v] + 1;
+                depth = depth.max(level[u] + 1);
+                order.push(u);
+                queue.push_back(u);
+            }
+        }
+    }
+    (order, depth)
+}
+
+/// A separator from the level structures of all components of the graph, laid end to end: the
+/// vertices of one level adjacent to the next, the level chosen to balance the halves. Returns
+/// the side of every vertex (0, 1, or 2 for the separator), or `None` if the best separator is
+/// too large or leaves the halves too unequal.
+fn level_separator(ptr: &[usize], adj: &[usize]) -> Option<Vec<u8>> {
+    let n = ptr.len() - 1;
+    let mut done = vec![false; n];
+    let mut level = vec![0usize; n];
+    let mut stamp = vec![0u32; n];
+    let mut mark = 0;
+    // Global level of each vertex and the size of each global level.
+    let mut global = vec![0usize; n];
+    let mut sizes: Vec<usize> = Vec::new();
+    for start in 0..n {
+        if done[start] {
+            continue;
+        }
+        let mut root = start;
+        mark += 1;
+        let (mut order, mut depth) = bfs(root, ptr, adj, &done, &mut level, &mut stamp, mark);
+        for _ in 0..PERIPHERAL_ROUNDS {
+            let candidate = order
+                .iter()
+                .copied()
+                .filter(|&v| level[v] + 1 == depth)
+                .min_by_key(|&v| ptr[v + 1] - ptr[v])
+                .unwrap_or(root);
+            mark += 1;
+            let (o, d) = bfs(candidate, ptr, adj, &done, &mut level, &mut stamp, mark);
+            if d <= depth {
+                // Restore the levels of the better root.
+                mark += 1;
+                (order, depth) = bfs(root, ptr, adj, &done, &mut level, &mut stamp, mark);
+                break;
+            }
+            (root, order, depth) = (candidate, o, d);
+        }
+        let base = sizes.len();
+        sizes.resize(base + depth, 0);
+        for &v in &order {
+            global[v] = base + level[v];
+            sizes[global[v]] += 1;
+            done[v] = true;
+        }
+    }
+    // The separator within level l: its vertices with a neighbour in level l + 1. The rest of
+    // the level touches only levels l − 1 and l and joins the first half.
+    let front = |v: usize| {
+        adj[ptr[v]..ptr[v + 1]]
+            .iter()
+            .any(|&u| global[u] == global[v] + 1)
+    };
+    let mut fronts = vec![0usize; sizes.len()];
+    for v in (0..n).filter(|&v| front(v)) {
+        fronts[global[v]] += 1;
+    }
+    let mut below = 0;
+    let mut best: Option<(usize, usize)> = None;
+    for (l, (&size, &sep)) in sizes.iter().zip(&fronts).enumerate() {
+        let before = below + size - sep;
+        let after = n - before - sep;
+        if before > 0 && after > 0 {
+            let cost = before.max(after) + sep;
+            if best.is_none_or(|(c, _)| cost < c) {
+                best = Some((cost, l));
+            }
+        }
+        below += size;
+    }
+    let (_, level) = best?;
+    let sep = fronts[level];
+    let before = sizes[..level].iter().sum::<usize>() + sizes[level] - sep;
+    let smaller = before.min(n - before - sep);
+    if sep > MAX_SEPARATOR
+        || sep as f64 > MAX_SEPARATOR_PER_ROOT * (n as f64).sqrt()
+        || smaller * MIN_HALF_FRACTION < n - sep
+    {
+        return None;
+    }
+    Some(
+        (0..n)
+            .map(|v| match global[v].cmp(&level) {
+                std::cmp::Ordering::Less => 0,
+                std::cmp::Ordering::Greater => 1,
+                std::cmp::Ordering::Equal if front(v) => 2,
+                std::cmp::Ordering::Equal => 0,
+            })
+            .collect(),
+    )
+}
+
+/// The lower-triangle pattern of the principal submatrix of `pattern` on the rows with
+/// `local[i] != usize::MAX`, numbered by `local`, with `m` rows.
+fn sub_pattern(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    local: &[usize],
+    m: usize,
+) -> SymbolicSparseColMat<usize> {
+    let mut col_ptr = vec![0usize; m + 1];
+    let keep = |i: usize, j: usize| local[i] != usize::MAX && local[j] != usize::MAX;
+    for j in 0..pattern.ncols() {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            if keep(i, j) {
+                col_ptr[local[i].min(local[j]) + 1] += 1;
+            }
+        }
+    }
+    for c in 0..m {
+        col_ptr[c + 1] += col_ptr[c];
+    }
+    let mut next = col_ptr.clone();
+    let mut row_idx = vec![0usize; col_ptr[m]];
+    for j in 0..pattern.ncols() {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            if keep(i, j) {
+                let c = local[i].min(local[j]);
+                row_idx[next[c]] = local[i].max(local[j]);
+                next[c] += 1;
+            }
+        }
+    }
+    for c in 0..m {
+        row_idx[col_ptr[c]..col_ptr[c + 1]].sort_unstable();
+    }
+    SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx)
+}
+
+/// The split elimination order of the lower-triangle `pattern`, if it has a usable separator.
+fn split_order(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+) -> Result<Option<SplitPlan>, SolveError> {
+    let n = pattern.ncols();
+    let (ptr, adj) = adjacency(pattern);
+    let Some(side) = level_separator(&ptr, &adj) else {
+        return Ok(None);
+    };
+    let mut fwd = Vec::with_capacity(n);
+    let mut sizes = [0usize; 3];
+    // Each half is ordered by AMD on the half with the separator, which then goes last: AMD sees
+    // the separator's couplings, which on the 100k-vertex benchmark cylinder gave 15% fewer flops
+    // than ordering the half alone.
+    for part in 0..2u8 {
+        let members: Vec<usize> = (0..n)
+            .filter(|&v| side[v] == part || side[v] == 2)
+            .collect();
+        let mut local = vec![usize::MAX; n];
+        for (k, &v) in members.iter().enumerate() {
+            local[v] = k;
+        }
+        let sub = sub_pattern(pattern, &local, members.len());
+        let before = fwd.len();
+        fwd.extend(
+            amd_order(sub.as_ref())?
+                .into_iter()
+                .map(|k| members[k])
+                .filter(|&v| side[v] == part),
+        );
+        sizes[usize::from(part)] = fwd.len() - before;
+    }
+    let separator: Vec<usize> = (0..n).filter(|&v| side[v] == 2).collect();
+    sizes[2] = separator.len();
+    fwd.extend(separator);
+    Ok(Some(SplitPlan { fwd, sizes }))
+}
+
+/// One half's share of the analysis: the pattern of $K_i$ and where its entries come from.
+#[derive(Debug)]
+struct HalfAnalysis {
+    symbolic: SymbolicCholesky,
+    pattern: SymbolicSparseColMat<usize>,
+    /// Position in the whole matrix's values of each stored entry of $K_i$.
+    src: Vec<usize>,
+    /// First row of $P_i$ in the whole numbering.
+    offset: usize,
+    /// |P_i|.
+    len: usize,
+}
+
+/// The analysis of a matrix numbered $(P_0, P_1, S)$ with a separator $S$.
+#[derive(Debug)]
+pub(crate) struct SplitAnalysis {
+    sizes: [usize; 3],
+    halves: [HalfAnalysis; 2],
+    /// The entries of $A_{SS}$: (position in the whole matrix's values, row, column) in $S$.
+    separator: Vec<(usize, usize, usize)>,
+}
+
+impl SplitAnalysis {
+    /// Analyses the lower-triangle `pattern` numbered $(P_0, P_1, S)$ with `sizes` =
+    /// (|P₀|, |P₁|, |S|) and no entry between $P_0$ and $P_1$.
+    fn new(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        sizes: [usize; 3],
+    ) -> Result<Self, SolveError> {
+        let [n0, n1, ns] = sizes;
+        let s0 = n0 + n1;
+        let options = CholeskyOptions {
+            ordering: SymmetricOrdering::Identity,
+            supernodal: SupernodalThreshold::FORCE_SUPERNODAL,
+            par: Par::Seq,
+        };
+        let mut separator = Vec::new();
+        let mut halves = Vec::with_capacity(2);
+        for (half, (offset, len)) in [(0, n0), (n0, n1)].into_iter().enumerate() {
+            let m = len + ns;
+            // Row of K_i of each row of the whole matrix in P_i ∪ S.
+            let local = |i: usize| {
+                if (offset..offset + len).contains(&i) {
+                    Some(i - offset)
+                } else if i >= s0 {
+                    Some(len + i - s0)
+                } else {
+                    None
+                }
+            };
+            let mut col_ptr = vec![0usize; m + 1];
+            let (mut row_idx, mut src) = (Vec::new(), Vec::new());
+            for j in 0..pattern.ncols() {
+                let Some(c) = local(j) else { continue };
+                for (pos, &i) in pattern.col_range(j).zip(pattern.row_idx_of_col_raw(j)) {
+                    match local(i) {
+                        Some(r) => {
+                            row_idx.push(r);
+                            src.push(pos);
+                            if half == 0 && j >= s0 {
+                                separator.push((pos, i - s0, j - s0));
+                            }
+                        }
+                        // An entry between the halves would make the split wrong.
+                        None => debug_assert!(i < s0 && j < s0, "entry ({i}, {j}) crosses"),
+                    }
+                }
+                col_ptr[c + 1] = row_idx.len();
+            }
+            let pattern_i = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
+            let symbolic = SymbolicCholesky::new(pattern_i.as_ref(), &options)?;
+            halves.push(HalfAnalysis {
+                symbolic,
+                pattern: pattern_i,
+                src,
+                offset,
+                len,
+            });
+        }
+        let [h0, h1]: [HalfAnalysis; 2] = halves.try_into().expect("two halves");
+        Ok(SplitAnalysis {
+            sizes,
+            halves: [h0, h1],
+            separator,
+        })
+    }
+}
+
+/// One half's numeric factor: $K_i$'s values, its sparse factor, and the trailing block $M_i$.
+#[derive(Debug)]
+struct HalfFactor {
+    values: Vec<f64>,
+    chol: Option<Cholesky>,
+    /// $M_i$, |S|×|S| lower triangular.
+    trail: Mat<f64>,
+    /// $M_i M_i^\top$ (lower triangle).
+    update: Mat<f64>,
+}
+
+/// A numeric factorisation on a [`SplitAnalysis`].
+#[derive(Debug)]
+pub(crate) struct SplitCholesky {
+    analysis: Arc<SplitAnalysis>,
+    halves: [HalfFactor; 2],
+    /// $L_S$, the dense Cholesky factor of the separator's Schur complement (lower triangle).
+    schur: Mat<f64>,
+    failed: Option<SolveError>,
+}
+
+impl HalfFactor {
+    fn new(ns: usize) -> Self {
+        HalfFactor {
+            values: Vec::new(),
+            chol: None,
+            trail: Mat::zeros(ns, ns),
+            update: Mat::zeros(ns, ns),
+        }
+    }
+
+    /// Factors $K_i$ from the whole matrix's values `a` and forms $M_i M_i^\top$; a failed pivot
+    /// is reported as the row of the whole matrix.
+    fn factor(&mut self, h: &HalfAnalysis, a: &[f64], s0: usize) -> Result<(), SolveError> {
+        self.values.clear();
+        self.values.extend(h.src.iter().map(|&p| a[p]));
+        let k = SparseColMatRef::new(h.pattern.as_ref(), &self.values);
+        let r = match &mut self.chol {
+            Some(c) => c.refactor_analysed(k),
+            None => Cholesky::factor(&h.symbolic, k).map(|c| self.chol = Some(c)),
+        };
+        r.map_err(|e| match e {
+            SolveError::NotPositiveDefinite { column } if column < h.len => {
+                SolveError::NotPositiveDefinite {
+                    column: h.offset + column,
+                }
+            }
+            SolveError::NotPositiveDefinite { column } => SolveError::NotPositiveDefinite {
+                column: s0 + column - h.len,
+            },
+            e => e,
+        })?;
+        let chol = self.chol.as_ref().expect("factored");
+        let llt = chol.supernodal().expect("forced supernodal");
+        let sym = llt.symbolic();
+        let first = h.len;
+        for s in 0..sym.n_supernodes() {
+            if sym.supernode_end()[s] <= first {
+                continue;
+            }
+            let node = llt.supernode(s);
+            let (start, val, below) = (node.start(), node.val(), node.pattern());
+            let width = val.ncols();
+            for j in 0..width {
+                let c = start + j;
+                if c < first {
+                    continue;
+                }
+                for i in j..width {
+                    self.trail[(start + i - first, c - first)] = val[(i, j)];
+                }
+                for (t, &r) in below.iter().enumerate() {
+                    self.trail[(r - first, c - first)] = val[(width + t, j)];
+                }
+            }
+        }
+        matmul(
+            self.update.as_mut(),
+            BlockStructure::TriangularLower,
+            Accum::Replace,
+            self.trail.as_ref(),
+            BlockStructure::TriangularLower,
+            self.trail.transpose(),
+            BlockStructure::TriangularUpper,
+            1.0,
+            Par::Seq,
+        );
+        Ok(())
+    }
+
+    /// Forward substitution of $K_i$ on $(b_i, 0)$: returns the rows and $M_i y_i$.
+    fn forward(&self, h: &HalfAnalysis, b: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>) {
+        let ns = self.trail.nrows();
+        let k = b.ncols();
+        let mut r = Mat::<f64>::zeros(h.len + ns, k);
+        r.as_mut()
+            .subrows_mut(0, h.len)
+            .copy_from(b.subrows(h.offset, h.len));
+        let llt = self
+            .chol
+            .as_ref()
+            .and_then(Cholesky::supernodal)
+            .expect("factored");
+        let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<f64>(k, Par::Seq));
+        llt.l_solve_with_conj(Conj::No, r.as_mut(), Par::Seq, MemStack::new(&mut mem));
+        let mut my = Mat::<f64>::zeros(ns, k);
+        matmul(
+            my.as_mut(),
+            BlockStructure::Rectangular,
+            Accum::Replace,
+            self.trail.as_ref(),
+            BlockStructure::TriangularLower,
+            r.as_ref().subrows(h.len, ns),
+            BlockStructure::Rectangular,
+            1.0,
+            Par::Seq,
+        );
+        (r, my)
+    }
+
+    /// Back substitution of $K_i$ with $M_i^\top x_S$ in the separator rows of `r`; writes $x_i$
+    /// into `out`'s rows of $P_i$.
+    fn backward(
+        &self,
+        h: &HalfAnalysis,
+        mut r: Mat<f64>,
+        xs: MatRef<'_, f64>,
+        out: MatMut<'_, f64>,
+    ) {
+        let ns = self.trail.nrows();
+        let k = r.ncols();
+        matmul(
+            r.as_mut().subrows_mut(h.len, ns),
+            BlockStructure::Rectangular,
+            Accum::Replace,
+            self.trail.transpose(),
+            BlockStructure::TriangularUpper,
+            xs,
+            BlockStructure::Rectangular,
+            1.0,
+            Par::Seq,
+        );
+        let llt = self
+            .chol
+            .as_ref()
+            .and_then(Cholesky::supernodal)
+            .expect("factored");
+        let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<f64>(k, Par::Seq));
+        llt.l_transpose_solve_with_conj(Conj::No, r.as_mut(), Par::Seq, MemStack::new(&mut mem));
+        let mut out = out;
+        out.copy_from(r.as_ref().subrows(0, h.len));
+    }
+}
+
+impl SplitCholesky {
+    fn factor(
+        analysis: &Arc<SplitAnalysis>,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<Self, SolveError> {
+        let ns = analysis.sizes[2];
+        let mut f = SplitCholesky {
+            analysis: analysis.clone(),
+            halves: [HalfFactor::new(ns), HalfFactor::new(ns)],
+            schur: Mat::zeros(ns, ns),
+            failed: None,
+        };
+        f.refactor(a)?;
+        Ok(f)
+    }
+
+    fn refactor(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
+        let r = self.refactor_inner(a);
+        self.failed = r.as_ref().err().cloned();
+        r
+    }
+
+    fn refactor_inner(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
+        let an = &*self.analysis;
+        let [n0, n1, ns] = an.sizes;
+        let n = n0 + n1 + ns;
+        if a.nrows() != n || a.ncols() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "matrix",
+                expected: n,
+                got: a.nrows(),
+            });
+        }
+        let s0 = n0 + n1;
+        let v = a.val();
+        let [f0, f1] = &mut self.halves;
+        let (r0, r1) = rayon::join(
+            || f0.factor(&an.halves[0], v, s0),
+            || f1.factor(&an.halves[1], v, s0),
+        );
+        r0?;
+        r1?;
+        // Schur complement of the separator: M₀M₀ᵀ + M₁M₁ᵀ − A_SS (lower triangle).
+        let (u0, u1) = (&self.halves[0].update, &self.halves[1].update);
+        for j in 0..ns {
+            for i in j..ns {
+                self.schur[(i, j)] = u0[(i, j)] + u1[(i, j)];
+            }
+        }
+        for &(pos, i, j) in &an.separator {
+            self.schur[(i, j)] -= v[pos];
+        }
+        let req = faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+            ns,
+            Par::Seq,
+            Spec::default(),
+        );
+        let mut mem = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
+        match cholesky_in_place(
+            self.schur.as_mut(),
+            LltRegularization::default(),
+            Par::Seq,
+            MemStack::new(&mut mem),
+            Spec::default(),
+        ) {
+            Ok(_) => Ok(()),
+            Err(LltError::NonPositivePivot { index }) => {
+                Err(SolveError::NotPositiveDefinite { column: s0 + index })
+            }
+        }
+    }
+
+    fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
+        let an = &*self.analysis;
+        let [n0, n1, ns] = an.sizes;
+        let n = n0 + n1 + ns;
+        if rhs.nrows() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "rhs rows",
+                expected: n,
+                got: rhs.nrows(),
+            });
+        }
+        for j in 0..rhs.ncols() {
+            for i in 0..n {
+                if !rhs[(i, j)].is_finite() {
+                    return Err(SolveError::NonFinite {
+                        what: "rhs",
+                        row: i,
+                        col: j,
+                    });
+                }
+            }
+        }
+        let s0 = n0 + n1;
+        let [f0, f1] = &self.halves;
+        let [h0, h1] = &an.halves;
+        let b = rhs.as_ref();
+        let ((r0, my0), (r1, my1)) = rayon::join(|| f0.forward(h0, b), || f1.forward(h1, b));
+        let mut xs = b.subrows(s0, ns).to_owned();
+        xs += &my0;
+        xs += &my1;
+        let l = self.schur.as_ref();
+        solve_lower_triangular_in_place(l, xs.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(l.transpose(), xs.as_mut(), Par::Seq);
+        let (top, rest) = rhs.as_mut().split_at_row_mut(n0);
+        let (mid, mut sep) = rest.split_at_row_mut(n1);
+        let x = xs.as_ref();
+        rayon::join(
+            || f0.backward(h0, r0, x, top),
+            || f1.backward(h1, r1, x, mid),
+        );
+        sep.copy_from(x);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The adjacency of an undirected graph on `n` vertices from its edges.
+    fn graph(n: usize, edges: &[(usize, usize)]) -> (Vec<usize>, Vec<usize>) {
+        let mut col_ptr = vec![0usize; n + 1];
+        let mut lower: Vec<(usize, usize)> =
+            edges.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+        lower.extend((0..n).map(|v| (v, v)));
+        lower.sort_unstable();
+        for &(c, _) in &lower {
+            col_ptr[c + 1] += 1;
+        }
+        for c in 0..n {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        let row_idx = lower.iter().map(|&(_, r)| r).collect();
+        let p = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        adjacency(p.as_ref())
+    }
+
+    /// An nx × ny grid graph with one diagonal per square (a triangulated grid).
+    fn grid(nx: usize, ny: usize) -> (usize, Vec<(usize, usize)>) {
+        let id = |i: usize, j: usize| j * nx + i;
+        let mut e = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                if i + 1 < nx {
+                    e.push((id(i, j), id(i + 1, j)));
+                }
+                if j + 1 < ny {
+                    e.push((id(i, j), id(i, j + 1)));
+                }
+                if i + 1 < nx && j + 1 < ny {
+                    e.push((id(i, j), id(i + 1, j + 1)));
+                }
+            }
+        }
+        (nx * ny, e)
+    }
+
+    /// No edge joins the two halves.
+    fn assert_separates(side: &[u8], edges: &[(usize, usize)]) {
+        for &(a, b) in edges {
+            assert!(
+                side[a] == 2 || side[b] == 2 || side[a] == side[b],
+                "edge ({a}, {b}) joins the halves"
+            );
+        }
+    }
+
+    #[test]
+    fn the_separator_of_a_grid_is_one_balanced_level_across_it() {
+        let (n, edges) = grid(40, 25);
+        let (ptr, adj) = graph(n, &edges);
+        let side = level_separator(&ptr, &adj).expect("a separator");
+        assert_separates(&side, &edges);
+        let count = |s: u8| side.iter().filter(|&&x| x == s).count();
+        let (a, b, s) = (count(0), count(1), count(2));
+        assert_eq!(a + b + s, n);
+        // A level across a 40 × 25 grid has 25 to 40 + 25 vertices; the halves are within a
+        // level's size of each other.
+        assert!((25..=65).contains(&s), "separator {s}");
+        assert!(a.abs_diff(b) <= s, "halves {a} and {b}");
+    }
+
+    #[test]
+    fn components_are_laid_end_to_end() {
+        // Two disjoint paths of 20 vertices: the halves are the two paths, with nothing between.
+        let mut edges: Vec<(usize, usize)> = (0..19).map(|i| (i, i + 1)).collect();
+        edges.extend((20..39).map(|i| (i, i + 1)));
+        let (ptr, adj) = graph(40, &edges);
+        let side = level_separator(&ptr, &adj).expect("a separator");
+        assert_separates(&side, &edges);
+        assert!(side[..20].iter().all(|&s| s == 0));
+        assert!(side[20..].iter().all(|&s| s == 1));
+    }
+
+    #[test]
+    fn a_graph_without_a_small_balanced_separator_is_not_split() {
+        // A star: every level structure has the centre or all leaves as a level.
+        let edges: Vec<(usize, usize)> = (1..40).map(|i| (0, i)).collect();
+        let (ptr, adj) = graph(40, &edges);
+        assert!(level_separator(&ptr, &adj).is_none());
+        // A complete graph: every level structure has two levels, one of them the root.
+        let edges: Vec<(usize, usize)> = (0..20)
+            .flat_map(|i| (i + 1..20).map(move |j| (i, j)))
+            .collect();
+        let (ptr, adj) = graph(20, &edges);
+        assert!(level_separator(&ptr, &adj).is_none());
+        // A 10 × 10 × 10 cube grid: its levels are the planes i + j + k = d, the middle ones
+        // of 75 vertices, more than 2√1000 ≈ 63.
+        let id = |i: usize, j: usize, k: usize| (k * 10 + j) * 10 + i;
+        let mut edges = Vec::new();
+        for k in 0..10 {
+            for j in 0..10 {
+                for i in 0..10 {
+                    for (di, dj, dk) in [(1, 0, 0), (0, 1, 0), (0, 0, 1)] {
+                        if i + di < 10 && j + dj < 10 && k + dk < 10 {
+                            edges.push((id(i, j, k), id(i + di, j + dj, k + dk)));
+                        }
+                    }
+                }
+            }
+        }
+        let (ptr, adj) = graph(1000, &edges);
+        assert!(level_separator(&ptr, &adj).is_none());
+        // The same cube cut to 10 × 10 × 2 is a thick sheet with levels of at most 19.
+        let sheet: Vec<(usize, usize)> = edges
+            .iter()
+            .copied()
+            .filter(|&(a, b)| a.max(b) < 200)
+            .collect();
+        let (ptr, adj) = graph(200, &sheet);
+        assert_separates(&level_separator(&ptr, &adj).expect("a separator"), &sheet);
+    }
+}
