@@ -12,8 +12,9 @@
 //! as `plateau solve` runs them, refactoring numerically on every step (`step_s`), and with the
 //! last factorisation preconditioning CG on the next matrix (`FactorReuse`: `reuse_step_s`, with
 //! how many steps had to factor and the CG iterations). Each step is
-//! cotangent refill + solve with 3 right-hand sides. Sequential (`Par::Seq`). Prints one JSON
-//! object.
+//! cotangent refill + solve with 3 right-hand sides. faer runs `Par::Seq`; a reduced system of
+//! `DirichletOptions::split_min` unknowns or more (20k by default) is split across a separator
+//! into two halves on two threads. Prints one JSON object.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -31,12 +32,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let m = plateau::io::load(&path, None)?;
     let p = MinimalProblem::fixed_boundary(m.mesh, m.positions)?;
+    // PP_STEP_SPLIT_MIN=N splits reduced systems of N unknowns or more across a separator
+    // (`DirichletOptions::split_min`), "never" factors them whole; unset, the default.
+    let split_min = match std::env::var("PP_STEP_SPLIT_MIN") {
+        Ok(s) if s == "never" => None,
+        Ok(s) => Some(s.parse()?),
+        Err(_) => DirichletOptions::default().split_min,
+    };
+    let options = DirichletOptions {
+        split_min,
+        ..Default::default()
+    };
     let t = Instant::now();
-    let mut pp = PinkallPolthier::new(&p.mesh, &p.conditions)?;
+    let mut pp = PinkallPolthier::with_options(&p.mesh, &p.conditions, &options)?;
     let analysis = t.elapsed().as_secs_f64();
     let reuse = DirichletOptions {
         reuse: Some(FactorReuse::default()),
-        ..Default::default()
+        ..options.clone()
     };
     let mut reusing = PinkallPolthier::with_options(&p.mesh, &p.conditions, &reuse)?;
 
@@ -79,7 +91,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (reuse_step, _) = median(times);
     let areas: Vec<String> = areas.iter().map(|a| format!("{a:.17e}")).collect();
     println!(
-        "{{\"impl\": \"plateau\", \"vertices\": {}, \"analysis_s\": {analysis:.6}, \"step_s\": {step:.6}, \"min_step_s\": {min_step:.6}, \"reuse_step_s\": {reuse_step:.6}, \"reuse_factored_steps\": {factored}, \"reuse_cg_iterations\": {cg}, \"reps\": {reps}, \"areas\": [{}]}}",
+        "{{\"impl\": \"plateau\", \"split_min\": {}, \"vertices\": {}, \"analysis_s\": {analysis:.6}, \"step_s\": {step:.6}, \"min_step_s\": {min_step:.6}, \"reuse_step_s\": {reuse_step:.6}, \"reuse_factored_steps\": {factored}, \"reuse_cg_iterations\": {cg}, \"reps\": {reps}, \"areas\": [{}]}}",
+        split_min.map_or("null".to_string(), |m| m.to_string()),
         p.mesh.n_vertices(),
         areas.join(", ")
     );

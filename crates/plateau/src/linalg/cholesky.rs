@@ -187,6 +187,28 @@ impl SymbolicCholesky {
         self.inner.faer.len_val()
     }
 
+    /// The multiplications of a numeric factorisation, $\sum_j c_j^2$ over the columns j of $L$
+    /// with $c_j$ entries below the diagonal (explicit zeros of supernodes included).
+    pub(crate) fn flops(&self) -> f64 {
+        let square = |c: usize| (c as f64) * (c as f64);
+        match self.inner.faer.raw() {
+            fc::SymbolicCholeskyRaw::Supernodal(s) => (0..s.n_supernodes())
+                .map(|k| {
+                    let width = s.supernode_end()[k] - s.supernode_begin()[k];
+                    let below = s.nnz_per_super()[k];
+                    (0..width)
+                        .map(|c| square(width - c - 1 + below))
+                        .sum::<f64>()
+                })
+                .sum(),
+            fc::SymbolicCholeskyRaw::Simplicial(s) => s
+                .col_ptr()
+                .windows(2)
+                .map(|w| square((w[1] - w[0]).saturating_sub(1)))
+                .sum(),
+        }
+    }
+
     /// Whether the supernodal (blocked) factorisation was selected.
     pub fn is_supernodal(&self) -> bool {
         matches!(
@@ -763,4 +785,48 @@ fn zeroed<T: Copy + Default>(len: usize) -> Result<Vec<T>, SolveError> {
     advise_huge_pages(&values);
     values.resize(len, T::default());
     Ok(values)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lower triangle of an n×n pattern with the entries `(row, col)`, row ≥ col, and the
+    /// diagonal.
+    fn lower(n: usize, entries: impl Fn(usize, usize) -> bool) -> SymbolicSparseColMat<usize> {
+        let mut col_ptr = vec![0];
+        let mut row_idx = Vec::new();
+        for j in 0..n {
+            row_idx.extend((j..n).filter(|&i| i == j || entries(i, j)));
+            col_ptr.push(row_idx.len());
+        }
+        SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx)
+    }
+
+    #[test]
+    fn flops_count_the_squares_of_the_column_counts() {
+        let n = 12;
+        for supernodal in [
+            SupernodalThreshold::FORCE_SUPERNODAL,
+            SupernodalThreshold::FORCE_SIMPLICIAL,
+        ] {
+            let options = CholeskyOptions {
+                ordering: SymmetricOrdering::Identity,
+                supernodal,
+                par: Par::Seq,
+            };
+            // Dense: column j has n − 1 − j entries below the diagonal, Σ (n−1−j)² = (n−1)n(2n−1)/6.
+            let dense = SymbolicCholesky::new(lower(n, |_, _| true).as_ref(), &options).unwrap();
+            assert_eq!(dense.flops(), ((n - 1) * n * (2 * n - 1) / 6) as f64);
+            // Tridiagonal: no fill, one entry below each diagonal but the last; faer's relaxed
+            // supernodes may store (and multiply) explicit zeros, up to the dense count.
+            let tri =
+                SymbolicCholesky::new(lower(n, |i, j| i == j + 1).as_ref(), &options).unwrap();
+            if tri.is_supernodal() {
+                assert!((n - 1) as f64 <= tri.flops() && tri.flops() <= dense.flops());
+            } else {
+                assert_eq!(tri.flops(), (n - 1) as f64);
+            }
+        }
+    }
 }

@@ -14,7 +14,11 @@
 //!
 //! [`DirichletSolver`] is built once from the pattern of $A$ and the conditions and keeps the
 //! symbolic factorisation; each [`DirichletSolver::solve`] with new values on the same pattern (the
-//! next Pinkall–Polthier step) only refactors numerically. [`NeumannSolver`] handles the singular
+//! next Pinkall–Polthier step) only refactors numerically. A reduced system of
+//! [`DirichletOptions::split_min`] unknowns or more (20k by default) is split across a vertex
+//! separator into two halves factored and solved on two threads (one level of nested dissection;
+//! the Pinkall–Polthier step at 100k vertices 1.3–1.5× faster, at 200k 1.9×, on the 2-core
+//! benchmark machine). [`NeumannSolver`] handles the singular
 //! pure Neumann problem on closed surfaces: the space of Wardetzky §2.1 with $\int u = 0$.
 
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};

@@ -1,6 +1,8 @@
 //! Sparse linear algebra: the sparse Cholesky factorisation with a reusable symbolic analysis
 //! ([`cholesky`]), the single solve path for Dirichlet-type and pure Neumann problems
-//! ([`dirichlet`], Polthier §2.2–2.4 and Definition 21; Wardetzky §2.1 for the mean-zero case),
+//! ([`dirichlet`], Polthier §2.2–2.4 and Definition 21; Wardetzky §2.1 for the mean-zero case;
+//! large reduced systems are split across a vertex separator into two halves factored and solved
+//! on two threads, the private `split` module),
 //! iterative solvers ([`cg`]: preconditioned conjugate gradients for SPD systems and the
 //! nonlinear conjugate gradients of Polthier §2.5), a geometric nested-dissection ordering
 //! ([`nested_dissection`]), Matrix Market files ([`matrix_market`]), the sparse $LDL^\top$

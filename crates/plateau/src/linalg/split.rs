@@ -91,27 +91,32 @@ impl Analysis {
         split_min: Option<usize>,
     ) -> Result<Renumbered<Analysis>, SolveError> {
         let n = square(pattern.nrows(), pattern.ncols())?;
-        let plan = match split_min {
-            Some(min) if n >= min && n >= 2 => split_order(pattern)?,
-            _ => None,
-        };
-        match plan {
-            Some(plan) => {
-                let sizes = plan.sizes;
-                Renumbered::with_order(pattern, plan.fwd, |p| {
-                    Ok(Analysis::Split(Arc::new(SplitAnalysis::new(p, sizes)?)))
-                })
-            }
-            None => {
-                let r = Renumbered::new(pattern, options)?;
-                Ok(Renumbered {
-                    symbolic: Analysis::Whole(r.symbolic),
-                    pattern: r.pattern,
-                    dest: r.dest,
-                    new_of: r.new_of,
-                })
+        if split_min.is_some_and(|min| n >= min && n >= 2) {
+            let (ptr, adj) = adjacency(pattern);
+            if let Some(first) = split_with(pattern, &ptr, &adj, [1.0, 1.0])? {
+                let work = first.symbolic.work();
+                let best = match rebalanced(&first.symbolic, work) {
+                    Some(weights) => match split_with(pattern, &ptr, &adj, weights)? {
+                        Some(second) if max(second.symbolic.work()) < max(work) => second,
+                        _ => first,
+                    },
+                    None => first,
+                };
+                return Ok(Renumbered {
+                    symbolic: Analysis::Split(best.symbolic),
+                    pattern: best.pattern,
+                    dest: best.dest,
+                    new_of: best.new_of,
+                });
             }
         }
+        let r = Renumbered::new(pattern, options)?;
+        Ok(Renumbered {
+            symbolic: Analysis::Whole(r.symbolic),
+            pattern: r.pattern,
+            dest: r.dest,
+            new_of: r.new_of,
+        })
     }
 
     /// The separator's size, if split.
@@ -121,6 +126,46 @@ impl Analysis {
             Analysis::Split(s) => Some(s.sizes[2]),
         }
     }
+}
+
+/// Halves whose estimated factorisation work differs by more than this ratio are rebalanced once
+/// (on the 100k-vertex benchmark cylinder AMD gave the equal-sized halves 0.51 and 0.38 GFlop,
+/// the rebalanced split 0.42 and 0.42, and the step about 9% less time).
+const REBALANCE_RATIO: f64 = 1.05;
+
+fn max(w: [f64; 2]) -> f64 {
+    w[0].max(w[1])
+}
+
+/// The split of `pattern` with the separator level chosen by `weights` (see [`level_separator`]),
+/// renumbered and analysed, if it has a usable separator.
+fn split_with(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    ptr: &[usize],
+    adj: &[usize],
+    weights: [f64; 2],
+) -> Result<Option<Renumbered<Arc<SplitAnalysis>>>, SolveError> {
+    let Some(plan) = split_order(pattern, ptr, adj, weights)? else {
+        return Ok(None);
+    };
+    let sizes = plan.sizes;
+    Renumbered::with_order(pattern, plan.fwd, |p| {
+        Ok(Arc::new(SplitAnalysis::new(p, sizes)?))
+    })
+    .map(Some)
+}
+
+/// Weights that move the separator towards balanced work when the halves' estimated work
+/// `work` differs by more than [`REBALANCE_RATIO`]: with the work of half i modelled as
+/// $c_i n_i^{3/2}$ (nested-dissection scaling on a surface mesh), balancing $w_i n_i$ with
+/// $w_i = c_i^{2/3}$ balances the work.
+fn rebalanced(analysis: &SplitAnalysis, work: [f64; 2]) -> Option<[f64; 2]> {
+    let (lo, hi) = (work[0].min(work[1]), max(work));
+    if lo.is_nan() || lo <= 0.0 || hi <= REBALANCE_RATIO * lo {
+        return None;
+    }
+    let c = |i: usize| work[i] / (analysis.sizes[i] as f64).powf(1.5);
+    Some([c(0).powf(2.0 / 3.0), c(1).powf(2.0 / 3.0)])
 }
 
 impl Factor {
@@ -235,10 +280,11 @@ fn bfs(
 }
 
 /// A separator from the level structures of all components of the graph, laid end to end: the
-/// vertices of one level adjacent to the next, the level chosen to balance the halves. Returns
+/// vertices of one level adjacent to the next, the level chosen to balance the halves' sizes
+/// weighted by `weights` (it minimises max(w₀|P₀|, w₁|P₁|) + |S|). Returns
 /// the side of every vertex (0, 1, or 2 for the separator), or `None` if the best separator is
 /// too large or leaves the halves too unequal.
-fn level_separator(ptr: &[usize], adj: &[usize]) -> Option<Vec<u8>> {
+fn level_separator(ptr: &[usize], adj: &[usize], weights: [f64; 2]) -> Option<Vec<u8>> {
     let n = ptr.len() - 1;
     let mut done = vec![false; n];
     let mut level = vec![0usize; n];
@@ -291,12 +337,12 @@ fn level_separator(ptr: &[usize], adj: &[usize]) -> Option<Vec<u8>> {
         fronts[global[v]] += 1;
     }
     let mut below = 0;
-    let mut best: Option<(usize, usize)> = None;
+    let mut best: Option<(f64, usize)> = None;
     for (l, (&size, &sep)) in sizes.iter().zip(&fronts).enumerate() {
         let before = below + size - sep;
         let after = n - before - sep;
         if before > 0 && after > 0 {
-            let cost = before.max(after) + sep;
+            let cost = (weights[0] * before as f64).max(weights[1] * after as f64) + sep as f64;
             if best.is_none_or(|(c, _)| cost < c) {
                 best = Some((cost, l));
             }
@@ -364,10 +410,12 @@ fn sub_pattern(
 /// The split elimination order of the lower-triangle `pattern`, if it has a usable separator.
 fn split_order(
     pattern: SymbolicSparseColMatRef<'_, usize>,
+    ptr: &[usize],
+    adj: &[usize],
+    weights: [f64; 2],
 ) -> Result<Option<SplitPlan>, SolveError> {
     let n = pattern.ncols();
-    let (ptr, adj) = adjacency(pattern);
-    let Some(side) = level_separator(&ptr, &adj) else {
+    let Some(side) = level_separator(ptr, adj, weights) else {
         return Ok(None);
     };
     let mut fwd = Vec::with_capacity(n);
@@ -422,6 +470,14 @@ pub(crate) struct SplitAnalysis {
 }
 
 impl SplitAnalysis {
+    /// The estimated work of factoring each half ([`SymbolicCholesky::flops`]).
+    fn work(&self) -> [f64; 2] {
+        [
+            self.halves[0].symbolic.flops(),
+            self.halves[1].symbolic.flops(),
+        ]
+    }
+
     /// Analyses the lower-triangle `pattern` numbered $(P_0, P_1, S)$ with `sizes` =
     /// (|P₀|, |P₁|, |S|) and no entry between $P_0$ and $P_1$.
     fn new(
@@ -817,7 +873,7 @@ mod tests {
     fn the_separator_of_a_grid_is_one_balanced_level_across_it() {
         let (n, edges) = grid(40, 25);
         let (ptr, adj) = graph(n, &edges);
-        let side = level_separator(&ptr, &adj).expect("a separator");
+        let side = level_separator(&ptr, &adj, [1.0, 1.0]).expect("a separator");
         assert_separates(&side, &edges);
         let count = |s: u8| side.iter().filter(|&&x| x == s).count();
         let (a, b, s) = (count(0), count(1), count(2));
@@ -829,12 +885,28 @@ mod tests {
     }
 
     #[test]
+    fn weights_move_the_separator_towards_the_heavier_half() {
+        let (n, edges) = grid(60, 20);
+        let (ptr, adj) = graph(n, &edges);
+        let side = level_separator(&ptr, &adj, [2.0, 1.0]).expect("a separator");
+        assert_separates(&side, &edges);
+        let count = |s: u8| side.iter().filter(|&&x| x == s).count() as f64;
+        // 2|P₀| ≈ |P₁|, to within a level of 20 to 40 vertices.
+        assert!(
+            (2.0 * count(0) - count(1)).abs() <= 3.0 * 40.0,
+            "{} {}",
+            count(0),
+            count(1)
+        );
+    }
+
+    #[test]
     fn components_are_laid_end_to_end() {
         // Two disjoint paths of 20 vertices: the halves are the two paths, with nothing between.
         let mut edges: Vec<(usize, usize)> = (0..19).map(|i| (i, i + 1)).collect();
         edges.extend((20..39).map(|i| (i, i + 1)));
         let (ptr, adj) = graph(40, &edges);
-        let side = level_separator(&ptr, &adj).expect("a separator");
+        let side = level_separator(&ptr, &adj, [1.0, 1.0]).expect("a separator");
         assert_separates(&side, &edges);
         assert!(side[..20].iter().all(|&s| s == 0));
         assert!(side[20..].iter().all(|&s| s == 1));
@@ -845,13 +917,13 @@ mod tests {
         // A star: every level structure has the centre or all leaves as a level.
         let edges: Vec<(usize, usize)> = (1..40).map(|i| (0, i)).collect();
         let (ptr, adj) = graph(40, &edges);
-        assert!(level_separator(&ptr, &adj).is_none());
+        assert!(level_separator(&ptr, &adj, [1.0, 1.0]).is_none());
         // A complete graph: every level structure has two levels, one of them the root.
         let edges: Vec<(usize, usize)> = (0..20)
             .flat_map(|i| (i + 1..20).map(move |j| (i, j)))
             .collect();
         let (ptr, adj) = graph(20, &edges);
-        assert!(level_separator(&ptr, &adj).is_none());
+        assert!(level_separator(&ptr, &adj, [1.0, 1.0]).is_none());
         // A 10 × 10 × 10 cube grid: its levels are the planes i + j + k = d, the middle ones
         // of 75 vertices, more than 2√1000 ≈ 63.
         let id = |i: usize, j: usize, k: usize| (k * 10 + j) * 10 + i;
@@ -868,7 +940,7 @@ mod tests {
             }
         }
         let (ptr, adj) = graph(1000, &edges);
-        assert!(level_separator(&ptr, &adj).is_none());
+        assert!(level_separator(&ptr, &adj, [1.0, 1.0]).is_none());
         // The same cube cut to 10 × 10 × 2 is a thick sheet with levels of at most 19.
         let sheet: Vec<(usize, usize)> = edges
             .iter()
@@ -876,6 +948,9 @@ mod tests {
             .filter(|&(a, b)| a.max(b) < 200)
             .collect();
         let (ptr, adj) = graph(200, &sheet);
-        assert_separates(&level_separator(&ptr, &adj).expect("a separator"), &sheet);
+        assert_separates(
+            &level_separator(&ptr, &adj, [1.0, 1.0]).expect("a separator"),
+            &sheet,
+        );
     }
 }
