@@ -77,7 +77,8 @@ pub struct DirichletOptions {
     pub reuse: Option<FactorReuse>,
     /// Reduced systems with at least this many unknowns are split across a vertex separator
     /// into two halves factored and solved in parallel (one level of nested dissection, see
-    /// `linalg::split`; the ordering within each half is AMD whatever `cholesky.ordering` says);
+    /// `linalg::split`; each half is ordered by AMD and factored supernodally on one thread,
+    /// whatever `cholesky` says);
     /// `None` never splits. The result is the same up to rounding and does not depend on the
     /// number of threads.
     pub split_min: Option<usize>,
