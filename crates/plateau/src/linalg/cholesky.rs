@@ -477,8 +477,20 @@ fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError
 /// memory traffic, relative accuracy about 6e-8 · cond(A)). Matrices and right-hand sides are
 /// always `f64`; an `f32` factor converts them.
 pub trait FactorScalar:
-    faer::traits::ComplexField + Copy + Default + Send + Sync + 'static
+    faer::traits::ComplexField
+    + Copy
+    + Default
+    + Send
+    + Sync
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::SubAssign
+    + 'static
 {
+    /// `x` rounded to this type.
+    fn from_f64(x: f64) -> Self;
+    /// This value as `f64`.
+    fn to_f64(self) -> f64;
     /// `a` with its values in this type: `a` itself for `f64`, else rounded into `buf`.
     fn native<'a>(
         a: SparseColMatRef<'a, usize, f64>,
@@ -494,6 +506,12 @@ pub trait FactorScalar:
 }
 
 impl FactorScalar for f64 {
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
     fn native<'a>(
         a: SparseColMatRef<'a, usize, f64>,
         _: &'a mut Vec<f64>,
@@ -511,12 +529,18 @@ impl FactorScalar for f64 {
 }
 
 impl FactorScalar for f32 {
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
     fn native<'a>(
         a: SparseColMatRef<'a, usize, f64>,
         buf: &'a mut Vec<f32>,
     ) -> SparseColMatRef<'a, usize, f32> {
         buf.clear();
-        buf.extend(a.val().iter().map(|&x| x as f32));
+        buf.extend(a.val().iter().map(|&x| f32::from_f64(x)));
         SparseColMatRef::new(a.symbolic(), buf)
     }
     fn solve(

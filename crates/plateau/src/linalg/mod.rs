@@ -20,7 +20,7 @@ mod error;
 pub mod ldlt;
 pub mod matrix_market;
 pub mod nested_dissection;
-mod split;
+pub(crate) mod split;
 
 pub use cg::{
     conjugate_gradient, nonlinear_conjugate_gradient, CgOptions, CgReport, NcgMethod, NcgOptions,

@@ -42,7 +42,8 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRe
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Spec};
 
 use super::cholesky::{
-    amd_order, Cholesky, CholeskyOptions, Renumbered, SymbolicCholesky, SymmetricOrdering,
+    amd_order, Cholesky, CholeskyOptions, FactorScalar, Renumbered, SymbolicCholesky,
+    SymmetricOrdering,
 };
 use super::{square, SolveError};
 
@@ -72,11 +73,11 @@ pub(crate) enum Analysis {
     Split(Arc<SplitAnalysis>),
 }
 
-/// A numeric factorisation on an [`Analysis`].
+/// A numeric factorisation on an [`Analysis`], stored in precision `T`.
 #[derive(Debug)]
-pub(crate) enum Factor {
-    Whole(Cholesky),
-    Split(Box<SplitCholesky>),
+pub(crate) enum Factor<T: FactorScalar = f64> {
+    Whole(Cholesky<T>),
+    Split(Box<SplitCholesky<T>>),
 }
 
 impl Analysis {
@@ -171,7 +172,7 @@ fn rebalanced(analysis: &SplitAnalysis, work: [f64; 2]) -> Option<[f64; 2]> {
     Some([c(0).powf(2.0 / 3.0), c(1).powf(2.0 / 3.0)])
 }
 
-impl Factor {
+impl<T: FactorScalar> Factor<T> {
     /// Factors `a`, given on the analysed (renumbered) pattern with values already checked
     /// finite.
     ///
@@ -183,7 +184,7 @@ impl Factor {
         a: SparseColMatRef<'_, usize, f64>,
     ) -> Result<Self, SolveError> {
         match analysis {
-            Analysis::Whole(s) => Cholesky::factor(s, a).map(Factor::Whole),
+            Analysis::Whole(s) => Cholesky::<T>::factor_in(s, a).map(Factor::Whole),
             Analysis::Split(s) => SplitCholesky::factor(s, a).map(|f| Factor::Split(Box::new(f))),
         }
     }
@@ -546,28 +547,30 @@ impl SplitAnalysis {
     }
 }
 
-/// One half's numeric factor: $K_i$'s values, its sparse factor, and the trailing block $M_i$.
+/// One half's numeric factor: $K_i$'s values, its sparse factor, and the trailing block $M_i$,
+/// in precision `T`.
 #[derive(Debug)]
-struct HalfFactor {
+struct HalfFactor<T: FactorScalar> {
     values: Vec<f64>,
-    chol: Option<Cholesky>,
+    chol: Option<Cholesky<T>>,
     /// $M_i$, |S|×|S| lower triangular.
-    trail: Mat<f64>,
+    trail: Mat<T>,
     /// $M_i M_i^\top$ (lower triangle).
-    update: Mat<f64>,
+    update: Mat<T>,
 }
 
-/// A numeric factorisation on a [`SplitAnalysis`].
+/// A numeric factorisation on a [`SplitAnalysis`], stored in precision `T` (see
+/// [`FactorScalar`]).
 #[derive(Debug)]
-pub(crate) struct SplitCholesky {
+pub(crate) struct SplitCholesky<T: FactorScalar = f64> {
     analysis: Arc<SplitAnalysis>,
-    halves: [HalfFactor; 2],
+    halves: [HalfFactor<T>; 2],
     /// $L_S$, the dense Cholesky factor of the separator's Schur complement (lower triangle).
-    schur: Mat<f64>,
+    schur: Mat<T>,
     failed: Option<SolveError>,
 }
 
-impl HalfFactor {
+impl<T: FactorScalar> HalfFactor<T> {
     fn new(ns: usize) -> Self {
         HalfFactor {
             values: Vec::new(),
@@ -585,7 +588,7 @@ impl HalfFactor {
         let k = SparseColMatRef::new(h.pattern.as_ref(), &self.values);
         let r = match &mut self.chol {
             Some(c) => c.refactor_analysed(k),
-            None => Cholesky::factor(&h.symbolic, k).map(|c| self.chol = Some(c)),
+            None => Cholesky::<T>::factor_in(&h.symbolic, k).map(|c| self.chol = Some(c)),
         };
         r.map_err(|e| match e {
             SolveError::NotPositiveDefinite { column } if column < h.len => {
@@ -598,8 +601,11 @@ impl HalfFactor {
             },
             e => e,
         })?;
-        let chol = self.chol.as_ref().expect("factored");
-        let llt = chol.supernodal().expect("forced supernodal");
+        let llt = self
+            .chol
+            .as_ref()
+            .and_then(Cholesky::supernodal)
+            .expect("a factored half, supernodal by analysis");
         let sym = llt.symbolic();
         let first = h.len;
         for s in 0..sym.n_supernodes() {
@@ -630,28 +636,37 @@ impl HalfFactor {
             BlockStructure::TriangularLower,
             self.trail.transpose(),
             BlockStructure::TriangularUpper,
-            1.0,
+            T::from_f64(1.0),
             Par::Seq,
         );
         Ok(())
     }
 
-    /// Forward substitution of $K_i$ on $(b_i, 0)$: returns the rows and $M_i y_i$.
-    fn forward(&self, h: &HalfAnalysis, b: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>) {
-        let ns = self.trail.nrows();
-        let k = b.ncols();
-        let mut r = Mat::<f64>::zeros(h.len + ns, k);
-        r.as_mut()
-            .subrows_mut(0, h.len)
-            .copy_from(b.subrows(h.offset, h.len));
-        let llt = self
-            .chol
+    /// The sparse factor of a half that has been factored.
+    fn supernodal(
+        &self,
+    ) -> faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef<'_, usize, T> {
+        self.chol
             .as_ref()
             .and_then(Cholesky::supernodal)
-            .expect("factored");
-        let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<f64>(k, Par::Seq));
+            .expect("a factored half, supernodal by analysis")
+    }
+
+    /// Forward substitution of $K_i$ on $(b_i, 0)$: returns the rows and $M_i y_i$.
+    fn forward(&self, h: &HalfAnalysis, b: MatRef<'_, f64>) -> (Mat<T>, Mat<T>) {
+        let ns = self.trail.nrows();
+        let k = b.ncols();
+        let mut r = Mat::<T>::from_fn(h.len + ns, k, |i, j| {
+            if i < h.len {
+                T::from_f64(b[(h.offset + i, j)])
+            } else {
+                T::default()
+            }
+        });
+        let llt = self.supernodal();
+        let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<T>(k, Par::Seq));
         llt.l_solve_with_conj(Conj::No, r.as_mut(), Par::Seq, MemStack::new(&mut mem));
-        let mut my = Mat::<f64>::zeros(ns, k);
+        let mut my = Mat::<T>::zeros(ns, k);
         matmul(
             my.as_mut(),
             BlockStructure::Rectangular,
@@ -660,7 +675,7 @@ impl HalfFactor {
             BlockStructure::TriangularLower,
             r.as_ref().subrows(h.len, ns),
             BlockStructure::Rectangular,
-            1.0,
+            T::from_f64(1.0),
             Par::Seq,
         );
         (r, my)
@@ -671,9 +686,9 @@ impl HalfFactor {
     fn backward(
         &self,
         h: &HalfAnalysis,
-        mut r: Mat<f64>,
-        xs: MatRef<'_, f64>,
-        out: MatMut<'_, f64>,
+        mut r: Mat<T>,
+        xs: MatRef<'_, T>,
+        mut out: MatMut<'_, f64>,
     ) {
         let ns = self.trail.nrows();
         let k = r.ncols();
@@ -685,22 +700,21 @@ impl HalfFactor {
             BlockStructure::TriangularUpper,
             xs,
             BlockStructure::Rectangular,
-            1.0,
+            T::from_f64(1.0),
             Par::Seq,
         );
-        let llt = self
-            .chol
-            .as_ref()
-            .and_then(Cholesky::supernodal)
-            .expect("factored");
-        let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<f64>(k, Par::Seq));
+        let llt = self.supernodal();
+        let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<T>(k, Par::Seq));
         llt.l_transpose_solve_with_conj(Conj::No, r.as_mut(), Par::Seq, MemStack::new(&mut mem));
-        let mut out = out;
-        out.copy_from(r.as_ref().subrows(0, h.len));
+        for j in 0..k {
+            for i in 0..h.len {
+                out[(i, j)] = r[(i, j)].to_f64();
+            }
+        }
     }
 }
 
-impl SplitCholesky {
+impl<T: FactorScalar> SplitCholesky<T> {
     fn factor(
         analysis: &Arc<SplitAnalysis>,
         a: SparseColMatRef<'_, usize, f64>,
@@ -750,9 +764,9 @@ impl SplitCholesky {
             }
         }
         for &(pos, i, j) in &an.separator {
-            self.schur[(i, j)] -= v[pos];
+            self.schur[(i, j)] -= T::from_f64(v[pos]);
         }
-        let req = faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+        let req = faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<T>(
             ns,
             Par::Seq,
             Spec::default(),
@@ -802,9 +816,9 @@ impl SplitCholesky {
         let [h0, h1] = &an.halves;
         let b = rhs.as_ref();
         let ((r0, my0), (r1, my1)) = rayon::join(|| f0.forward(h0, b), || f1.forward(h1, b));
-        let mut xs = b.subrows(s0, ns).to_owned();
-        xs += &my0;
-        xs += &my1;
+        let mut xs = Mat::<T>::from_fn(ns, b.ncols(), |i, j| {
+            T::from_f64(b[(s0 + i, j)]) + my0[(i, j)] + my1[(i, j)]
+        });
         let l = self.schur.as_ref();
         solve_lower_triangular_in_place(l, xs.as_mut(), Par::Seq);
         solve_upper_triangular_in_place(l.transpose(), xs.as_mut(), Par::Seq);
@@ -815,7 +829,11 @@ impl SplitCholesky {
             || f0.backward(h0, r0, x, top),
             || f1.backward(h1, r1, x, mid),
         );
-        sep.copy_from(x);
+        for j in 0..x.ncols() {
+            for i in 0..ns {
+                sep[(i, j)] = x[(i, j)].to_f64();
+            }
+        }
         Ok(())
     }
 }
@@ -826,6 +844,11 @@ mod tests {
 
     /// The adjacency of an undirected graph on `n` vertices from its edges.
     fn graph(n: usize, edges: &[(usize, usize)]) -> (Vec<usize>, Vec<usize>) {
+        adjacency(lower_pattern(n, edges).as_ref())
+    }
+
+    /// The lower-triangle pattern of the graph's adjacency with the diagonal.
+    fn lower_pattern(n: usize, edges: &[(usize, usize)]) -> SymbolicSparseColMat<usize> {
         let mut col_ptr = vec![0usize; n + 1];
         let mut lower: Vec<(usize, usize)> =
             edges.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
@@ -838,8 +861,7 @@ mod tests {
             col_ptr[c + 1] += col_ptr[c];
         }
         let row_idx = lower.iter().map(|&(_, r)| r).collect();
-        let p = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        adjacency(p.as_ref())
+        SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx)
     }
 
     /// An nx × ny grid graph with one diagonal per square (a triangulated grid).
@@ -885,6 +907,59 @@ mod tests {
         // level's size of each other.
         assert!((25..=65).contains(&s), "separator {s}");
         assert!(a.abs_diff(b) <= s, "halves {a} and {b}");
+    }
+
+    #[test]
+    fn a_split_factor_solves_in_double_and_in_single_precision() {
+        // The graph Laplacian of a 60 × 20 grid plus 0.1 I: symmetric positive definite.
+        let (n, edges) = grid(60, 20);
+        let pattern = lower_pattern(n, &edges);
+        let (ptr, _) = adjacency(pattern.as_ref());
+        let values: Vec<f64> = (0..n)
+            .flat_map(|j| {
+                let ptr = &ptr;
+                pattern.row_idx_of_col_raw(j).iter().map(move |&i| {
+                    if i == j {
+                        (ptr[j + 1] - ptr[j]) as f64 + 0.1
+                    } else {
+                        -1.0
+                    }
+                })
+            })
+            .collect();
+        let r = Analysis::renumber(pattern.as_ref(), &CholeskyOptions::default(), Some(0)).unwrap();
+        assert!(r.symbolic.separator().is_some());
+        let k = r.entries_to_new(&values);
+        let a = SparseColMatRef::new(r.pattern.as_ref(), &k);
+        let b = Mat::<f64>::from_fn(n, 2, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+        let dense = a.to_dense();
+        let full = Mat::<f64>::from_fn(
+            n,
+            n,
+            |i, j| if i >= j { dense[(i, j)] } else { dense[(j, i)] },
+        );
+        let residual = |x: &Mat<f64>| {
+            let ax = &full * x;
+            (0..n)
+                .flat_map(|i| (0..2).map(move |j| (i, j)))
+                .map(|(i, j)| (ax[(i, j)] - b[(i, j)]).abs())
+                .fold(0.0f64, f64::max)
+        };
+        let mut x = b.clone();
+        Factor::<f64>::new(&r.symbolic, a)
+            .unwrap()
+            .solve_in_place(x.as_mut())
+            .unwrap();
+        assert!(residual(&x) < 1e-11, "f64 residual {:e}", residual(&x));
+        let mut y = b.clone();
+        Factor::<f32>::new(&r.symbolic, a)
+            .unwrap()
+            .solve_in_place(y.as_mut())
+            .unwrap();
+        // Single precision: a backward error of about 6e-8 · |A| |x| (|A| ≤ 12, |x| ≤ 50),
+        // far above double precision.
+        let ry = residual(&y);
+        assert!(ry < 1e-3 && ry > 1e-9, "f32 residual {ry:e}");
     }
 
     #[test]

@@ -26,7 +26,9 @@
 //! chord corrections' block step becomes a chord step with that factor). Each block's sparsity
 //! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
 //! dissection of the vertex graph on large blocks) is computed once per connectivity; the
-//! tangential block's, the larger, runs on a second thread during the (sequential) normal steps.
+//! tangential block's, the larger, runs on a second thread during the normal steps. A normal
+//! block of 20k DOFs or more is split across a separator into two halves factored and solved on
+//! two threads (`linalg::split`), so that the normal steps use both cores too.
 //! The per-triangle Hessians are computed in parallel and added into the blocks in face order,
 //! so results do not depend on the thread count. The measurements behind the split are in the
 //! docs of the (private) `NewtonSystem`.
@@ -77,9 +79,8 @@ use crate::geometry::{self, DVec3, Positions};
 use crate::linalg::cg::{operator_cg, CgEnd};
 use crate::linalg::cholesky::{check_finite, Renumbered};
 use crate::linalg::nested_dissection::nested_dissection;
-use crate::linalg::{
-    Cholesky, CholeskyOptions, Condition, FactorScalar, SolveError, SymmetricOrdering,
-};
+use crate::linalg::split;
+use crate::linalg::{CholeskyOptions, Condition, FactorScalar, SolveError, SymmetricOrdering};
 use crate::mesh::{subdivide, SurfaceMesh, VertexData, VertexId};
 
 /// The cross-product matrix $[v]_\times$, $[v]_\times w = v \times w$.
@@ -327,18 +328,18 @@ struct Block<T: FactorScalar> {
     /// The values of the renumbered matrix (`Renumbered::pattern`).
     values: Vec<f64>,
     symbolic: Analysis,
-    factor: Option<Cholesky<T>>,
+    factor: Option<split::Factor<T>>,
 }
 
 /// A block's renumbering and symbolic factorisation, possibly still running on another thread.
 struct Analysis {
     /// The result once known; `Ok(None)` for a block without DOFs.
-    done: Result<Option<Renumbered>, SolveError>,
-    running: Option<std::thread::JoinHandle<Result<Renumbered, SolveError>>>,
+    done: Result<Option<Renumbered<split::Analysis>>, SolveError>,
+    running: Option<std::thread::JoinHandle<Result<Renumbered<split::Analysis>, SolveError>>>,
 }
 
 impl Analysis {
-    fn ready(symbolic: Option<Renumbered>) -> Self {
+    fn ready(symbolic: Option<Renumbered<split::Analysis>>) -> Self {
         Analysis {
             done: Ok(symbolic),
             running: None,
@@ -346,7 +347,7 @@ impl Analysis {
     }
 
     /// The analysis if it has been waited for ([`Analysis::get`]).
-    fn known(&self) -> Option<&Renumbered> {
+    fn known(&self) -> Option<&Renumbered<split::Analysis>> {
         match (&self.running, &self.done) {
             (None, Ok(Some(r))) => Some(r),
             _ => None,
@@ -354,7 +355,7 @@ impl Analysis {
     }
 
     /// The analysis, waiting for it if it is still running (a panic there is resumed here).
-    fn get(&mut self) -> Result<Option<&Renumbered>, SolveError> {
+    fn get(&mut self) -> Result<Option<&Renumbered<split::Analysis>>, SolveError> {
         if let Some(handle) = self.running.take() {
             let r = handle
                 .join()
@@ -410,17 +411,23 @@ pub(crate) fn dof_order(order: &[usize], offset: &[usize], k: &[usize]) -> Vec<u
 impl<T: FactorScalar> Block<T> {
     /// The block's pattern and symbolic factorisation on the vertex adjacency `vertices`,
     /// ordered by `order` (a nested dissection of the vertices, each vertex's DOFs kept together
-    /// since its block is dense) when given, else by AMD.
+    /// since its block is dense) when given, else by AMD; with `split_min`, a block of that many
+    /// DOFs or more is split across a separator into two halves factored and solved on two
+    /// threads (see `linalg::split`; it then orders each half by AMD).
     fn new(
         vertices: SymbolicSparseColMatRef<'_, usize>,
         first: Vec<usize>,
         k: Vec<usize>,
         order: Option<&[usize]>,
+        split_min: Option<usize>,
     ) -> Result<Self, MinimalError> {
         let mut block = Self::layout(vertices, first, k);
         if let Some(options) = block.analysis_options(order) {
-            block.symbolic =
-                Analysis::ready(Some(Renumbered::new((*block.pattern).as_ref(), &options)?));
+            block.symbolic = Analysis::ready(Some(split::Analysis::renumber(
+                (*block.pattern).as_ref(),
+                &options,
+                split_min,
+            )?));
         }
         Ok(block)
     }
@@ -437,14 +444,15 @@ impl<T: FactorScalar> Block<T> {
         let mut block = Self::layout(vertices, first, k);
         if let Some(options) = block.analysis_options(order) {
             let (pattern, on_thread) = (Arc::clone(&block.pattern), options.clone());
-            let analyse = move || Renumbered::new((*pattern).as_ref(), &on_thread);
+            let analyse = move || split::Analysis::renumber((*pattern).as_ref(), &on_thread, None);
             block.symbolic = match std::thread::Builder::new().spawn(analyse) {
                 Ok(handle) => Analysis {
                     done: Ok(None),
                     running: Some(handle),
                 },
                 Err(_) => Analysis {
-                    done: Renumbered::new((*block.pattern).as_ref(), &options).map(Some),
+                    done: split::Analysis::renumber((*block.pattern).as_ref(), &options, None)
+                        .map(Some),
                     running: None,
                 },
             };
@@ -535,7 +543,7 @@ impl<T: FactorScalar> Block<T> {
         // The matrix is built on the analysed pattern: only its values need checking.
         let r = check_finite(a).and_then(|()| match &mut self.factor {
             Some(f) => f.refactor_analysed(a),
-            None => Cholesky::<T>::factor_in(&analysis.symbolic, a).map(|f| {
+            None => split::Factor::<T>::new(&analysis.symbolic, a).map(|f| {
                 self.factor = Some(f);
             }),
         });
@@ -689,11 +697,13 @@ impl NewtonSystem {
             rest_k,
             order.as_deref(),
         );
+        // The normal steps factor this block alone: split, it keeps both cores busy.
         let normal = Block::new(
             vertices,
             vec![0; n],
             free.iter().map(|&f| usize::from(f)).collect(),
             order.as_deref(),
+            Some(NORMAL_SPLIT_MIN_DOFS),
         )?;
         let nnz = pattern.nnz();
         Ok(NewtonSystem {
@@ -832,6 +842,7 @@ impl NewtonSystem {
                 vec![0; self.dofs.len()],
                 self.dofs.clone(),
                 self.order.as_deref(),
+                None,
             )?);
         }
         let op = Operator {
@@ -968,6 +979,16 @@ enum FullStep {
     /// The damped system is not positive definite along some direction.
     NegativeCurvature,
 }
+
+/// Normal blocks of at least this many DOFs are split across a separator into two halves on two
+/// threads (`linalg::split`, each half AMD-ordered): the catenoid problem's Newton solve 10% faster
+/// at 50k and 200k vertices (medians of 3 interleaved runs, 2026-12-20).
+#[cfg(not(test))]
+const NORMAL_SPLIT_MIN_DOFS: usize = crate::linalg::dirichlet::SPLIT_MIN_UNKNOWNS;
+/// The unit tests below split every normal block with a usable separator, so that their exact
+/// Newton steps check the split factorisation on small meshes.
+#[cfg(test)]
+const NORMAL_SPLIT_MIN_DOFS: usize = 0;
 
 /// Systems with at least this many free vertices are ordered by nested dissection, smaller ones
 /// by AMD.
@@ -1845,6 +1866,13 @@ mod tests {
         sys.set_frames(&mesh, &pos).unwrap();
         let mu = 0.05;
         assert!(sys.factor(mu, true, true).unwrap());
+        // The normal block is split across a separator (NORMAL_SPLIT_MIN_DOFS is 0 here).
+        let separator = sys
+            .normal
+            .symbolic
+            .known()
+            .and_then(|r| r.symbolic.separator());
+        assert!(separator.is_some_and(|s| s > 0), "separator {separator:?}");
         let g = geometry::area_gradient(&mesh, &pos);
         let FullStep::Direction {
             delta, converged, ..
