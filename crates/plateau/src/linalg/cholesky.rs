@@ -28,7 +28,7 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
-use super::{square, SolveError};
+use super::{check_rhs, square, SolveError};
 
 /// The fill-reducing ordering used by the symbolic analysis.
 ///
@@ -725,24 +725,7 @@ impl<T: FactorScalar> Cholesky<T> {
             return Err(e.clone());
         }
         let inner = &self.symbolic.inner;
-        if rhs.nrows() != inner.n {
-            return Err(SolveError::DimensionMismatch {
-                what: "rhs rows",
-                expected: inner.n,
-                got: rhs.nrows(),
-            });
-        }
-        for j in 0..rhs.ncols() {
-            for i in 0..rhs.nrows() {
-                if !rhs[(i, j)].is_finite() {
-                    return Err(SolveError::NonFinite {
-                        what: "rhs",
-                        row: i,
-                        col: j,
-                    });
-                }
-            }
-        }
+        check_rhs(rhs.as_ref(), inner.n)?;
         if inner.n == 0 || rhs.ncols() == 0 {
             return Ok(());
         }

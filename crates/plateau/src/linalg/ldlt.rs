@@ -19,7 +19,7 @@ use faer::sparse::SparseColMatRef;
 use faer::{Conj, MatMut, Side, Spec};
 
 use super::cholesky::factor_values;
-use super::{SolveError, SymbolicCholesky};
+use super::{check_rhs, SolveError, SymbolicCholesky};
 
 /// The inertia of a symmetric matrix: how many of its eigenvalues are negative, zero and positive
 /// (Sylvester's law of inertia, read off the pivots of an $LDL^\top$ factorisation).
@@ -178,24 +178,7 @@ impl Ldlt {
             return Err(e.clone());
         }
         let n = self.symbolic.n();
-        if rhs.nrows() != n {
-            return Err(SolveError::DimensionMismatch {
-                what: "rhs rows",
-                expected: n,
-                got: rhs.nrows(),
-            });
-        }
-        for j in 0..rhs.ncols() {
-            for i in 0..n {
-                if !rhs[(i, j)].is_finite() {
-                    return Err(SolveError::NonFinite {
-                        what: "rhs",
-                        row: i,
-                        col: j,
-                    });
-                }
-            }
-        }
+        check_rhs(rhs.as_ref(), n)?;
         if n == 0 || rhs.ncols() == 0 {
             return Ok(());
         }

@@ -38,7 +38,7 @@ pub use faer::sparse::linalg::SupernodalThreshold;
 pub use faer::Par;
 pub use ldlt::{Inertia, Ldlt};
 
-use faer::sparse::SparseColMatRef;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{MatMut, MatRef};
 
 /// The dimension n of an n×n matrix, or [`SolveError::DimensionMismatch`] naming its columns.
@@ -52,6 +52,68 @@ pub(crate) fn square(nrows: usize, ncols: usize) -> Result<usize, SolveError> {
             got: ncols,
         })
     }
+}
+
+/// Checks that the right-hand sides `rhs` have `n` rows and only finite values.
+///
+/// # Errors
+/// [`SolveError::DimensionMismatch`] for the row count, [`SolveError::NonFinite`] naming the
+/// first NaN/∞.
+pub(crate) fn check_rhs(rhs: MatRef<'_, f64>, n: usize) -> Result<(), SolveError> {
+    if rhs.nrows() != n {
+        return Err(SolveError::DimensionMismatch {
+            what: "rhs rows",
+            expected: n,
+            got: rhs.nrows(),
+        });
+    }
+    for j in 0..rhs.ncols() {
+        for i in 0..n {
+            if !rhs[(i, j)].is_finite() {
+                return Err(SolveError::NonFinite {
+                    what: "rhs",
+                    row: i,
+                    col: j,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The symmetric adjacency of a square pattern of which either triangle (or both) is stored,
+/// diagonal dropped, in compressed form `(ptr, adj)`: the neighbours of v are
+/// `adj[ptr[v]..ptr[v + 1]]`. Each stored strictly-lower entry gives one edge, so a pattern
+/// stored in full gives each edge once.
+pub(crate) fn symmetric_adjacency(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+) -> (Vec<usize>, Vec<usize>) {
+    let n = pattern.ncols();
+    let mut ptr = vec![0usize; n + 1];
+    for j in 0..n {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            if i > j {
+                ptr[i + 1] += 1;
+                ptr[j + 1] += 1;
+            }
+        }
+    }
+    for v in 0..n {
+        ptr[v + 1] += ptr[v];
+    }
+    let mut next = ptr.clone();
+    let mut adj = vec![0usize; ptr[n]];
+    for j in 0..n {
+        for &i in pattern.row_idx_of_col_raw(j) {
+            if i > j {
+                adj[next[i]] = j;
+                next[i] += 1;
+                adj[next[j]] = i;
+                next[j] += 1;
+            }
+        }
+    }
+    (ptr, adj)
 }
 
 /// $Y \mathrel{+}= \alpha A X$ for a symmetric `a` (n×n) of which only the lower triangle is read;

@@ -9,7 +9,7 @@
 use faer::sparse::SymbolicSparseColMatRef;
 use glam::DVec3;
 
-use super::SolveError;
+use super::{symmetric_adjacency, SolveError};
 
 /// Subsets at most this large are numbered as they are.
 const LEAF: usize = 8;
@@ -104,33 +104,7 @@ pub fn nested_dissection(
             col: 0,
         });
     }
-    // Symmetric adjacency from the strictly lower (or upper) entries.
-    let mut deg = vec![0usize; n + 1];
-    for j in 0..n {
-        for &i in pattern.row_idx_of_col_raw(j) {
-            if i > j {
-                deg[i] += 1;
-                deg[j] += 1;
-            }
-        }
-    }
-    let mut adj_ptr = vec![0usize; n + 1];
-    for v in 0..n {
-        adj_ptr[v + 1] = adj_ptr[v] + deg[v];
-    }
-    let mut fill = adj_ptr.clone();
-    let mut adj = vec![0usize; adj_ptr[n]];
-    for j in 0..n {
-        for &i in pattern.row_idx_of_col_raw(j) {
-            if i > j {
-                adj[fill[i]] = j;
-                fill[i] += 1;
-                adj[fill[j]] = i;
-                fill[j] += 1;
-            }
-        }
-    }
-    // An entry stored in both triangles appears twice in `adj`; harmless for the separator test.
+    let (adj_ptr, adj) = symmetric_adjacency(pattern);
     let mut nd = Nd {
         adj_ptr,
         adj,

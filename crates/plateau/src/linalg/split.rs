@@ -45,7 +45,7 @@ use super::cholesky::{
     amd_order, Cholesky, CholeskyOptions, FactorScalar, Renumbered, SymbolicCholesky,
     SymmetricOrdering,
 };
-use super::{square, SolveError};
+use super::{check_rhs, square, symmetric_adjacency, SolveError};
 
 /// Separators of more than this many times √n of the n unknowns, or of more than
 /// [`MAX_SEPARATOR`], are not used. The dense work on the separator takes about |S|³ flops of
@@ -94,7 +94,7 @@ impl Analysis {
     ) -> Result<Renumbered<Analysis>, SolveError> {
         let n = square(pattern.nrows(), pattern.ncols())?;
         if split_min.is_some_and(|min| n >= min && n >= 2) {
-            let (ptr, adj) = adjacency(pattern);
+            let (ptr, adj) = symmetric_adjacency(pattern);
             if let Some(first) = split_with(pattern, &ptr, &adj, [1.0, 1.0])? {
                 let work = first.symbolic.work();
                 let best = match rebalanced(&first.symbolic, work) {
@@ -221,36 +221,6 @@ impl<T: FactorScalar> Factor<T> {
 struct SplitPlan {
     fwd: Vec<usize>,
     sizes: [usize; 3],
-}
-
-/// The symmetric adjacency (diagonal dropped) of a pattern of which either triangle is read.
-fn adjacency(pattern: SymbolicSparseColMatRef<'_, usize>) -> (Vec<usize>, Vec<usize>) {
-    let n = pattern.ncols();
-    let mut ptr = vec![0usize; n + 1];
-    for j in 0..n {
-        for &i in pattern.row_idx_of_col_raw(j) {
-            if i > j {
-                ptr[i + 1] += 1;
-                ptr[j + 1] += 1;
-            }
-        }
-    }
-    for v in 0..n {
-        ptr[v + 1] += ptr[v];
-    }
-    let mut next = ptr.clone();
-    let mut adj = vec![0usize; ptr[n]];
-    for j in 0..n {
-        for &i in pattern.row_idx_of_col_raw(j) {
-            if i > j {
-                adj[next[i]] = j;
-                next[i] += 1;
-                adj[next[j]] = i;
-                next[j] += 1;
-            }
-        }
-    }
-    (ptr, adj)
 }
 
 /// Breadth-first levels from `root` over the vertices not yet `done`: fills `level` (relative to
@@ -792,25 +762,7 @@ impl<T: FactorScalar> SplitCholesky<T> {
         }
         let an = &*self.analysis;
         let [n0, n1, ns] = an.sizes;
-        let n = n0 + n1 + ns;
-        if rhs.nrows() != n {
-            return Err(SolveError::DimensionMismatch {
-                what: "rhs rows",
-                expected: n,
-                got: rhs.nrows(),
-            });
-        }
-        for j in 0..rhs.ncols() {
-            for i in 0..n {
-                if !rhs[(i, j)].is_finite() {
-                    return Err(SolveError::NonFinite {
-                        what: "rhs",
-                        row: i,
-                        col: j,
-                    });
-                }
-            }
-        }
+        check_rhs(rhs.as_ref(), n0 + n1 + ns)?;
         let s0 = n0 + n1;
         let [f0, f1] = &self.halves;
         let [h0, h1] = &an.halves;
@@ -844,7 +796,7 @@ mod tests {
 
     /// The adjacency of an undirected graph on `n` vertices from its edges.
     fn graph(n: usize, edges: &[(usize, usize)]) -> (Vec<usize>, Vec<usize>) {
-        adjacency(lower_pattern(n, edges).as_ref())
+        symmetric_adjacency(lower_pattern(n, edges).as_ref())
     }
 
     /// The lower-triangle pattern of the graph's adjacency with the diagonal.
@@ -914,7 +866,7 @@ mod tests {
         // The graph Laplacian of a 60 × 20 grid plus 0.1 I: symmetric positive definite.
         let (n, edges) = grid(60, 20);
         let pattern = lower_pattern(n, &edges);
-        let (ptr, _) = adjacency(pattern.as_ref());
+        let (ptr, _) = symmetric_adjacency(pattern.as_ref());
         let values: Vec<f64> = (0..n)
             .flat_map(|j| {
                 let ptr = &ptr;
