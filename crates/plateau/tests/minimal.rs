@@ -4,7 +4,7 @@
 //! non-converged and error paths.
 
 use plateau::geometry::{self, DVec3, Positions};
-use plateau::linalg::Condition;
+use plateau::linalg::{Condition, DirichletOptions, DirichletSolver};
 use plateau::mesh::VertexId;
 use plateau::minimal::{
     self, pinkall_polthier, solve_minimal, MinimalError, MinimalProblem, MinimalSettings, Phase,
@@ -95,6 +95,66 @@ fn discrete_catenoid_and_helicoid_are_fixed_points() {
         let area = geometry::total_area(&p.mesh, &p.initial);
         assert!((f.dirichlet_energy - area).abs() < 1e-12 * area, "{name}");
     }
+}
+
+#[test]
+fn a_large_discrete_catenoid_is_fixed_by_a_split_pinkall_polthier_step() {
+    // 400 meridians × 61 rows: 23,600 free vertices, above the default split threshold, so that
+    // the step's Dirichlet system is split across a separator into two halves.
+    let s = shapes::discrete_catenoid(&shapes::DiscreteCatenoid {
+        k: 400,
+        delta: 0.025,
+        z0: -0.75,
+        rows: 60,
+        ..Default::default()
+    })
+    .unwrap();
+    let p = MinimalProblem::fixed_boundary(s.mesh, s.positions).unwrap();
+    let pattern = plateau::fem::P1Pattern::new(&p.mesh);
+    let solver = DirichletSolver::new(
+        pattern.symbolic(),
+        &p.conditions,
+        3,
+        &DirichletOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(solver.n_reduced(), 400 * 59);
+    assert!(solver.separator_len().is_some_and(|s| s < 2 * 400));
+    let scale = mean_edge(&p);
+    let mut pp = PinkallPolthier::new(&p.mesh, &p.conditions).unwrap();
+    // The harmonic map of a discrete minimal surface is the identity (Cor. 52), and
+    // E_D(id) = area (Lemma 51).
+    let f = pp.step(&p.mesh, &p.initial).unwrap();
+    let moved = max_displacement(&f.image, &p.initial) / scale;
+    assert!(
+        moved < 1e-10,
+        "one step moved a vertex by {moved:e} edge lengths"
+    );
+    let area = geometry::total_area(&p.mesh, &p.initial);
+    assert!((f.dirichlet_energy - area).abs() < 1e-12 * area);
+    // From a perturbed surface the split step is the unsplit one, up to rounding.
+    let mut start = p.initial.clone();
+    for v in p.mesh.vertices() {
+        if !p.mesh.is_boundary_vertex(v) {
+            let k = v.idx() as f64;
+            start[v] += DVec3::new(0.1 * (0.37 * k).sin(), 0.1 * (0.11 * k).cos(), 0.05) * scale;
+        }
+    }
+    let split = pp.step(&p.mesh, &start).unwrap().image;
+    let whole = DirichletOptions {
+        split_min: None,
+        ..Default::default()
+    };
+    let unsplit = PinkallPolthier::with_options(&p.mesh, &p.conditions, &whole)
+        .unwrap()
+        .step(&p.mesh, &start)
+        .unwrap()
+        .image;
+    let differ = max_displacement(&split, &unsplit) / scale;
+    assert!(
+        differ < 1e-11,
+        "split and unsplit steps differ by {differ:e} edge lengths"
+    );
 }
 
 #[test]
