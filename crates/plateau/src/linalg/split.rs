@@ -397,7 +397,8 @@ fn split_order(
     // Each half is ordered by AMD on the half with the separator, which then goes last: AMD sees
     // the separator's couplings, which on the 100k-vertex benchmark cylinder gave 15% fewer flops
     // than ordering the half alone.
-    for part in 0..2u8 {
+    // The two halves' orderings are independent: one per thread.
+    let order = |part: u8| -> Result<Vec<usize>, SolveError> {
         let members: Vec<usize> = (0..n)
             .filter(|&v| side[v] == part || side[v] == 2)
             .collect();
@@ -406,14 +407,16 @@ fn split_order(
             local[v] = k;
         }
         let sub = sub_pattern(pattern, &local, members.len());
-        let before = fwd.len();
-        fwd.extend(
-            amd_order(sub.as_ref())?
-                .into_iter()
-                .map(|k| members[k])
-                .filter(|&v| side[v] == part),
-        );
-        sizes[usize::from(part)] = fwd.len() - before;
+        Ok(amd_order(sub.as_ref())?
+            .into_iter()
+            .map(|k| members[k])
+            .filter(|&v| side[v] == part)
+            .collect())
+    };
+    let (first, second) = rayon::join(|| order(0), || order(1));
+    for (part, half) in [first?, second?].into_iter().enumerate() {
+        sizes[part] = half.len();
+        fwd.extend(half);
     }
     let separator: Vec<usize> = (0..n).filter(|&v| side[v] == 2).collect();
     sizes[2] = separator.len();
@@ -465,9 +468,8 @@ impl SplitAnalysis {
             supernodal: SupernodalThreshold::FORCE_SUPERNODAL,
             par: Par::Seq,
         };
-        let mut separator = Vec::new();
-        let mut halves = Vec::with_capacity(2);
-        for (half, (offset, len)) in [(0, n0), (n0, n1)].into_iter().enumerate() {
+        // The halves' patterns and symbolic factorisations are independent: one per thread.
+        let half = |offset: usize, len: usize| -> Result<HalfAnalysis, SolveError> {
             let m = len + ns;
             // Row of K_i of each row of the whole matrix in P_i ∪ S.
             let local = |i: usize| {
@@ -488,9 +490,6 @@ impl SplitAnalysis {
                         Some(r) => {
                             row_idx.push(r);
                             src.push(pos);
-                            if half == 0 && j >= s0 {
-                                separator.push((pos, i - s0, j - s0));
-                            }
                         }
                         // An entry between the halves would make the split wrong.
                         None => debug_assert!(i < s0 && j < s0, "entry ({i}, {j}) crosses"),
@@ -498,20 +497,25 @@ impl SplitAnalysis {
                 }
                 col_ptr[c + 1] = row_idx.len();
             }
-            let pattern_i = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
-            let symbolic = SymbolicCholesky::new(pattern_i.as_ref(), &options)?;
-            halves.push(HalfAnalysis {
-                symbolic,
-                pattern: pattern_i,
+            let pattern = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
+            Ok(HalfAnalysis {
+                symbolic: SymbolicCholesky::new(pattern.as_ref(), &options)?,
+                pattern,
                 src,
                 offset,
                 len,
-            });
+            })
+        };
+        let (h0, h1) = rayon::join(|| half(0, n0), || half(n0, n1));
+        let mut separator = Vec::new();
+        for j in s0..pattern.ncols() {
+            for (pos, &i) in pattern.col_range(j).zip(pattern.row_idx_of_col_raw(j)) {
+                separator.push((pos, i - s0, j - s0));
+            }
         }
-        let [h0, h1]: [HalfAnalysis; 2] = halves.try_into().expect("two halves");
         Ok(SplitAnalysis {
             sizes,
-            halves: [h0, h1],
+            halves: [h0?, h1?],
             separator,
         })
     }
