@@ -667,6 +667,18 @@ mod dirichlet {
             );
             let xw = whole.solve(l.as_ref(), b.as_ref()).unwrap();
             let xs = split.solve(l.as_ref(), b.as_ref()).unwrap();
+            // The halves run one after the other on one thread, with the same bits.
+            let one = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap();
+            let x1 = one.install(|| {
+                DirichletSolver::new(l.symbolic(), &cond, 3, &split_always(force_coupled))
+                    .unwrap()
+                    .solve(l.as_ref(), b.as_ref())
+                    .unwrap()
+            });
+            assert!((0..n).all(|i| (0..3).all(|c| x1[(i, c)].to_bits() == xs[(i, c)].to_bits())));
             let scale = (0..n)
                 .flat_map(|i| (0..3).map(move |c| (i, c)))
                 .fold(0.0f64, |m, (i, c)| m.max(xw[(i, c)].abs()));
