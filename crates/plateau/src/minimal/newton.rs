@@ -689,8 +689,8 @@ impl NewtonSystem {
             .map(|(c, &f)| if f { 2 } else { tangent_basis(c).0 })
             .collect();
         // The rest block is first factored at the first full step, after the normal steps:
-        // its analysis (the larger one, two DOFs per free vertex) runs meanwhile on the core
-        // the sequential normal steps leave idle.
+        // its analysis (the larger one, two DOFs per free vertex) runs meanwhile on its own
+        // thread, beside the normal steps (sequential below the normal block's split threshold).
         let rest = Block::new_in_background(
             vertices,
             free.iter().map(|&f| usize::from(f)).collect(),
