@@ -95,10 +95,11 @@ impl Analysis {
         let n = square(pattern.nrows(), pattern.ncols())?;
         if split_min.is_some_and(|min| n >= min && n >= 2) {
             let (ptr, adj) = symmetric_adjacency(pattern);
-            if let Some(first) = split_with(pattern, &ptr, &adj, [1.0, 1.0])? {
+            let levels = Levels::new(&ptr, &adj);
+            if let Some(first) = split_with(pattern, &levels, [1.0, 1.0])? {
                 let work = first.symbolic.work();
                 let best = match rebalanced(&first.symbolic, work) {
-                    Some(weights) => match split_with(pattern, &ptr, &adj, weights)? {
+                    Some(weights) => match split_with(pattern, &levels, weights)? {
                         Some(second) if max(second.symbolic.work()) < max(work) => second,
                         _ => first,
                     },
@@ -139,15 +140,15 @@ fn max(w: [f64; 2]) -> f64 {
     w[0].max(w[1])
 }
 
-/// The split of `pattern` with the separator level chosen by `weights` (see [`level_separator`]),
+/// The split of `pattern` with the separator level of `levels` chosen by `weights` (see
+/// [`Levels::separator`]),
 /// renumbered and analysed, if it has a usable separator.
 fn split_with(
     pattern: SymbolicSparseColMatRef<'_, usize>,
-    ptr: &[usize],
-    adj: &[usize],
+    levels: &Levels,
     weights: [f64; 2],
 ) -> Result<Option<Renumbered<Arc<SplitAnalysis>>>, SolveError> {
-    let Some(plan) = split_order(pattern, ptr, adj, weights)? else {
+    let Some(plan) = split_order(pattern, levels, weights)? else {
         return Ok(None);
     };
     let sizes = plan.sizes;
@@ -253,96 +254,129 @@ fn bfs(
     (order, depth)
 }
 
-/// A separator from the level structures of all components of the graph, laid end to end: the
-/// vertices of one level adjacent to the next, the level chosen to balance the halves' sizes
-/// weighted by `weights` (it minimises max(w₀|P₀|, w₁|P₁|) + |S|). Returns
-/// the side of every vertex (0, 1, or 2 for the separator), or `None` if the best separator is
-/// too large or leaves the halves too unequal.
-fn level_separator(ptr: &[usize], adj: &[usize], weights: [f64; 2]) -> Option<Vec<u8>> {
-    let n = ptr.len() - 1;
-    let mut done = vec![false; n];
-    let mut level = vec![0usize; n];
-    let mut stamp = vec![0u32; n];
-    let mut mark = 0;
-    // Global level of each vertex and the size of each global level.
-    let mut global = vec![0usize; n];
-    let mut sizes: Vec<usize> = Vec::new();
-    for start in 0..n {
-        if done[start] {
-            continue;
-        }
-        let mut root = start;
-        mark += 1;
-        let (mut order, mut depth) = bfs(root, ptr, adj, &done, &mut level, &mut stamp, mark);
-        for _ in 0..PERIPHERAL_ROUNDS {
-            let candidate = order
-                .iter()
-                .copied()
-                .filter(|&v| level[v] + 1 == depth)
-                .min_by_key(|&v| ptr[v + 1] - ptr[v])
-                .unwrap_or(root);
+/// The level structures of all components of a graph laid end to end (breadth-first levels from
+/// a pseudo-peripheral vertex of each), computed once and asked for separators by
+/// [`Levels::separator`].
+struct Levels {
+    /// Global level of each vertex.
+    global: Vec<usize>,
+    /// Vertices per global level.
+    sizes: Vec<usize>,
+    /// Whether a vertex has a neighbour in the next level.
+    front: Vec<bool>,
+    /// Front vertices per global level.
+    fronts: Vec<usize>,
+}
+
+impl Levels {
+    fn new(ptr: &[usize], adj: &[usize]) -> Self {
+        let n = ptr.len() - 1;
+        let mut done = vec![false; n];
+        let mut level = vec![0usize; n];
+        let mut stamp = vec![0u32; n];
+        let mut mark = 0;
+        // Global level of each vertex and the size of each global level.
+        let mut global = vec![0usize; n];
+        let mut sizes: Vec<usize> = Vec::new();
+        for start in 0..n {
+            if done[start] {
+                continue;
+            }
+            let mut root = start;
             mark += 1;
-            let (o, d) = bfs(candidate, ptr, adj, &done, &mut level, &mut stamp, mark);
-            if d <= depth {
-                // Restore the levels of the better root.
+            let (mut order, mut depth) = bfs(root, ptr, adj, &done, &mut level, &mut stamp, mark);
+            for _ in 0..PERIPHERAL_ROUNDS {
+                let candidate = order
+                    .iter()
+                    .copied()
+                    .filter(|&v| level[v] + 1 == depth)
+                    .min_by_key(|&v| ptr[v + 1] - ptr[v])
+                    .unwrap_or(root);
                 mark += 1;
-                (order, depth) = bfs(root, ptr, adj, &done, &mut level, &mut stamp, mark);
-                break;
+                let (o, d) = bfs(candidate, ptr, adj, &done, &mut level, &mut stamp, mark);
+                if d <= depth {
+                    // Restore the levels of the better root.
+                    mark += 1;
+                    (order, depth) = bfs(root, ptr, adj, &done, &mut level, &mut stamp, mark);
+                    break;
+                }
+                (root, order, depth) = (candidate, o, d);
             }
-            (root, order, depth) = (candidate, o, d);
-        }
-        let base = sizes.len();
-        sizes.resize(base + depth, 0);
-        for &v in &order {
-            global[v] = base + level[v];
-            sizes[global[v]] += 1;
-            done[v] = true;
-        }
-    }
-    // The separator within level l: its vertices with a neighbour in level l + 1. The rest of
-    // the level touches only levels l − 1 and l and joins the first half.
-    let front = |v: usize| {
-        adj[ptr[v]..ptr[v + 1]]
-            .iter()
-            .any(|&u| global[u] == global[v] + 1)
-    };
-    let mut fronts = vec![0usize; sizes.len()];
-    for v in (0..n).filter(|&v| front(v)) {
-        fronts[global[v]] += 1;
-    }
-    let mut below = 0;
-    let mut best: Option<(f64, usize)> = None;
-    for (l, (&size, &sep)) in sizes.iter().zip(&fronts).enumerate() {
-        let before = below + size - sep;
-        let after = n - before - sep;
-        if before > 0 && after > 0 {
-            let cost = (weights[0] * before as f64).max(weights[1] * after as f64) + sep as f64;
-            if best.is_none_or(|(c, _)| cost < c) {
-                best = Some((cost, l));
+            let base = sizes.len();
+            sizes.resize(base + depth, 0);
+            for &v in &order {
+                global[v] = base + level[v];
+                sizes[global[v]] += 1;
+                done[v] = true;
             }
         }
-        below += size;
-    }
-    let (_, level) = best?;
-    let sep = fronts[level];
-    let before = sizes[..level].iter().sum::<usize>() + sizes[level] - sep;
-    let smaller = before.min(n - before - sep);
-    if sep > MAX_SEPARATOR
-        || sep as f64 > MAX_SEPARATOR_PER_ROOT * (n as f64).sqrt()
-        || smaller * MIN_HALF_FRACTION < n - sep
-    {
-        return None;
-    }
-    Some(
-        (0..n)
-            .map(|v| match global[v].cmp(&level) {
-                std::cmp::Ordering::Less => 0,
-                std::cmp::Ordering::Greater => 1,
-                std::cmp::Ordering::Equal if front(v) => 2,
-                std::cmp::Ordering::Equal => 0,
+        // The separator within level l: its vertices with a neighbour in level l + 1. The rest of
+        // the level touches only levels l − 1 and l and joins the first half.
+        let front: Vec<bool> = (0..n)
+            .map(|v| {
+                adj[ptr[v]..ptr[v + 1]]
+                    .iter()
+                    .any(|&u| global[u] == global[v] + 1)
             })
-            .collect(),
-    )
+            .collect();
+        let mut fronts = vec![0usize; sizes.len()];
+        for v in (0..n).filter(|&v| front[v]) {
+            fronts[global[v]] += 1;
+        }
+        Levels {
+            global,
+            sizes,
+            front,
+            fronts,
+        }
+    }
+
+    /// The vertices of one level adjacent to the next, the level chosen to balance the halves'
+    /// sizes weighted by `weights` (it minimises max(w₀|P₀|, w₁|P₁|) + |S|). Returns the side
+    /// of every vertex (0, 1, or 2 for the separator), or `None` if the best separator is too
+    /// large or leaves the halves too unequal.
+    fn separator(&self, weights: [f64; 2]) -> Option<Vec<u8>> {
+        let Levels {
+            global,
+            sizes,
+            front,
+            fronts,
+        } = self;
+        let n = global.len();
+        let mut below = 0;
+        let mut best: Option<(f64, usize)> = None;
+        for (l, (&size, &sep)) in sizes.iter().zip(fronts).enumerate() {
+            let before = below + size - sep;
+            let after = n - before - sep;
+            if before > 0 && after > 0 {
+                let cost = (weights[0] * before as f64).max(weights[1] * after as f64) + sep as f64;
+                if best.is_none_or(|(c, _)| cost < c) {
+                    best = Some((cost, l));
+                }
+            }
+            below += size;
+        }
+        let (_, level) = best?;
+        let sep = fronts[level];
+        let before = sizes[..level].iter().sum::<usize>() + sizes[level] - sep;
+        let smaller = before.min(n - before - sep);
+        if sep > MAX_SEPARATOR
+            || sep as f64 > MAX_SEPARATOR_PER_ROOT * (n as f64).sqrt()
+            || smaller * MIN_HALF_FRACTION < n - sep
+        {
+            return None;
+        }
+        Some(
+            (0..n)
+                .map(|v| match global[v].cmp(&level) {
+                    std::cmp::Ordering::Less => 0,
+                    std::cmp::Ordering::Greater => 1,
+                    std::cmp::Ordering::Equal if front[v] => 2,
+                    std::cmp::Ordering::Equal => 0,
+                })
+                .collect(),
+        )
+    }
 }
 
 /// The lower-triangle pattern of the principal submatrix of `pattern` on the rows with
@@ -384,12 +418,11 @@ fn sub_pattern(
 /// The split elimination order of the lower-triangle `pattern`, if it has a usable separator.
 fn split_order(
     pattern: SymbolicSparseColMatRef<'_, usize>,
-    ptr: &[usize],
-    adj: &[usize],
+    levels: &Levels,
     weights: [f64; 2],
 ) -> Result<Option<SplitPlan>, SolveError> {
     let n = pattern.ncols();
-    let Some(side) = level_separator(ptr, adj, weights) else {
+    let Some(side) = levels.separator(weights) else {
         return Ok(None);
     };
     let mut fwd = Vec::with_capacity(n);
@@ -544,6 +577,16 @@ pub(crate) struct SplitCholesky<T: FactorScalar = f64> {
     failed: Option<SolveError>,
 }
 
+/// The sparse factor of a half that has been factored (a free function, so that it can be read
+/// while the half's other fields are written).
+fn factored<T: FactorScalar>(
+    chol: &Option<Cholesky<T>>,
+) -> faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef<'_, usize, T> {
+    chol.as_ref()
+        .and_then(Cholesky::supernodal)
+        .expect("a factored half, supernodal by analysis")
+}
+
 impl<T: FactorScalar> HalfFactor<T> {
     fn new(ns: usize) -> Self {
         HalfFactor {
@@ -575,11 +618,7 @@ impl<T: FactorScalar> HalfFactor<T> {
             },
             e => e,
         })?;
-        let llt = self
-            .chol
-            .as_ref()
-            .and_then(Cholesky::supernodal)
-            .expect("a factored half, supernodal by analysis");
+        let llt = factored(&self.chol);
         let sym = llt.symbolic();
         let first = h.len;
         for s in 0..sym.n_supernodes() {
@@ -616,16 +655,6 @@ impl<T: FactorScalar> HalfFactor<T> {
         Ok(())
     }
 
-    /// The sparse factor of a half that has been factored.
-    fn supernodal(
-        &self,
-    ) -> faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef<'_, usize, T> {
-        self.chol
-            .as_ref()
-            .and_then(Cholesky::supernodal)
-            .expect("a factored half, supernodal by analysis")
-    }
-
     /// Forward substitution of $K_i$ on $(b_i, 0)$: returns the rows and $M_i y_i$.
     fn forward(&self, h: &HalfAnalysis, b: MatRef<'_, f64>) -> (Mat<T>, Mat<T>) {
         let ns = self.trail.nrows();
@@ -637,7 +666,7 @@ impl<T: FactorScalar> HalfFactor<T> {
                 T::default()
             }
         });
-        let llt = self.supernodal();
+        let llt = factored(&self.chol);
         let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<T>(k, Par::Seq));
         llt.l_solve_with_conj(Conj::No, r.as_mut(), Par::Seq, MemStack::new(&mut mem));
         let mut my = Mat::<T>::zeros(ns, k);
@@ -677,7 +706,7 @@ impl<T: FactorScalar> HalfFactor<T> {
             T::from_f64(1.0),
             Par::Seq,
         );
-        let llt = self.supernodal();
+        let llt = factored(&self.chol);
         let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<T>(k, Par::Seq));
         llt.l_transpose_solve_with_conj(Conj::No, r.as_mut(), Par::Seq, MemStack::new(&mut mem));
         for j in 0..k {
@@ -854,7 +883,9 @@ mod tests {
     fn the_separator_of_a_grid_is_one_balanced_level_across_it() {
         let (n, edges) = grid(40, 25);
         let (ptr, adj) = graph(n, &edges);
-        let side = level_separator(&ptr, &adj, [1.0, 1.0]).expect("a separator");
+        let side = Levels::new(&ptr, &adj)
+            .separator([1.0, 1.0])
+            .expect("a separator");
         assert_separates(&side, &edges);
         let count = |s: u8| side.iter().filter(|&&x| x == s).count();
         let (a, b, s) = (count(0), count(1), count(2));
@@ -922,7 +953,9 @@ mod tests {
     fn weights_move_the_separator_towards_the_heavier_half() {
         let (n, edges) = grid(60, 20);
         let (ptr, adj) = graph(n, &edges);
-        let side = level_separator(&ptr, &adj, [2.0, 1.0]).expect("a separator");
+        let side = Levels::new(&ptr, &adj)
+            .separator([2.0, 1.0])
+            .expect("a separator");
         assert_separates(&side, &edges);
         let count = |s: u8| side.iter().filter(|&&x| x == s).count() as f64;
         // 2|P₀| ≈ |P₁|, to within a level of 20 to 40 vertices.
@@ -940,7 +973,9 @@ mod tests {
         let mut edges: Vec<(usize, usize)> = (0..19).map(|i| (i, i + 1)).collect();
         edges.extend((20..39).map(|i| (i, i + 1)));
         let (ptr, adj) = graph(40, &edges);
-        let side = level_separator(&ptr, &adj, [1.0, 1.0]).expect("a separator");
+        let side = Levels::new(&ptr, &adj)
+            .separator([1.0, 1.0])
+            .expect("a separator");
         assert_separates(&side, &edges);
         assert!(side[..20].iter().all(|&s| s == 0));
         assert!(side[20..].iter().all(|&s| s == 1));
@@ -951,13 +986,13 @@ mod tests {
         // A star: every level structure has the centre or all leaves as a level.
         let edges: Vec<(usize, usize)> = (1..40).map(|i| (0, i)).collect();
         let (ptr, adj) = graph(40, &edges);
-        assert!(level_separator(&ptr, &adj, [1.0, 1.0]).is_none());
+        assert!(Levels::new(&ptr, &adj).separator([1.0, 1.0]).is_none());
         // A complete graph: every level structure has two levels, one of them the root.
         let edges: Vec<(usize, usize)> = (0..20)
             .flat_map(|i| (i + 1..20).map(move |j| (i, j)))
             .collect();
         let (ptr, adj) = graph(20, &edges);
-        assert!(level_separator(&ptr, &adj, [1.0, 1.0]).is_none());
+        assert!(Levels::new(&ptr, &adj).separator([1.0, 1.0]).is_none());
         // A 10 × 10 × 10 cube grid: its levels are the planes i + j + k = d, the middle ones
         // of 75 vertices, more than 2√1000 ≈ 63.
         let id = |i: usize, j: usize, k: usize| (k * 10 + j) * 10 + i;
@@ -974,7 +1009,7 @@ mod tests {
             }
         }
         let (ptr, adj) = graph(1000, &edges);
-        assert!(level_separator(&ptr, &adj, [1.0, 1.0]).is_none());
+        assert!(Levels::new(&ptr, &adj).separator([1.0, 1.0]).is_none());
         // The same cube cut to 10 × 10 × 2 is a thick sheet with levels of at most 19.
         let sheet: Vec<(usize, usize)> = edges
             .iter()
@@ -983,7 +1018,9 @@ mod tests {
             .collect();
         let (ptr, adj) = graph(200, &sheet);
         assert_separates(
-            &level_separator(&ptr, &adj, [1.0, 1.0]).expect("a separator"),
+            &Levels::new(&ptr, &adj)
+                .separator([1.0, 1.0])
+                .expect("a separator"),
             &sheet,
         );
     }
