@@ -27,7 +27,7 @@ use glam::DVec3;
 
 use super::cholesky::{check_finite, CholeskyOptions};
 use super::split::{Analysis, Factor};
-use super::{square, sym_lower_mul_add, SolveError};
+use super::{check_rhs, square, sym_lower_mul_add, SolveError};
 
 /// The condition on one vertex of a (vector-valued) Dirichlet problem (Polthier Definition 21).
 ///
@@ -531,17 +531,7 @@ impl DirichletSolver {
             });
         }
         check_finite(a)?;
-        for c in 0..d {
-            for i in 0..n {
-                if !b[(i, c)].is_finite() {
-                    return Err(SolveError::NonFinite {
-                        what: "rhs",
-                        row: i,
-                        col: c,
-                    });
-                }
-            }
-        }
+        check_rhs(b, n)?;
 
         let mut x = self.origin.clone();
         let m = self.dof_vertex.len();
