@@ -39,8 +39,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Ok(s) => Some(s.parse()?),
         Err(_) => DirichletOptions::default().split_min,
     };
+    // PP_STEP_SPLIT_AT=levels splits across a breadth-first level structure with AMD halves
+    // instead of at the first cut of a nested dissection of the initial positions.
+    let split_points = match std::env::var("PP_STEP_SPLIT_AT").as_deref() {
+        Ok("levels") => None,
+        Ok("dissection") | Err(_) => Some(p.initial.as_slice().to_vec()),
+        Ok(other) => {
+            return Err(format!("PP_STEP_SPLIT_AT: levels or dissection, not {other}").into())
+        }
+    };
+    let split_at = if split_points.is_some() {
+        "dissection"
+    } else {
+        "levels"
+    };
     let options = DirichletOptions {
         split_min,
+        split_points,
         ..Default::default()
     };
     let t = Instant::now();
@@ -91,7 +106,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (reuse_step, _) = median(times);
     let areas: Vec<String> = areas.iter().map(|a| format!("{a:.17e}")).collect();
     println!(
-        "{{\"impl\": \"plateau\", \"split_min\": {}, \"vertices\": {}, \"analysis_s\": {analysis:.6}, \"step_s\": {step:.6}, \"min_step_s\": {min_step:.6}, \"reuse_step_s\": {reuse_step:.6}, \"reuse_factored_steps\": {factored}, \"reuse_cg_iterations\": {cg}, \"reps\": {reps}, \"areas\": [{}]}}",
+        "{{\"impl\": \"plateau\", \"split_min\": {}, \"split_at\": \"{split_at}\", \"vertices\": {}, \"analysis_s\": {analysis:.6}, \"step_s\": {step:.6}, \"min_step_s\": {min_step:.6}, \"reuse_step_s\": {reuse_step:.6}, \"reuse_factored_steps\": {factored}, \"reuse_cg_iterations\": {cg}, \"reps\": {reps}, \"areas\": [{}]}}",
         split_min.map_or("null".to_string(), |m| m.to_string()),
         p.mesh.n_vertices(),
         areas.join(", ")

@@ -12,7 +12,7 @@ use plateau::geometry::DVec3;
 use plateau::linalg::matrix_market::{
     parse_matrix_market, read_matrix_market, write_matrix_market, MatrixMarketSymmetry,
 };
-use plateau::linalg::nested_dissection::nested_dissection;
+use plateau::linalg::nested_dissection::{dissection, nested_dissection};
 use plateau::linalg::*;
 
 /// Worst entry of |a − b| with its index, panicking with the values if above `tol`.
@@ -629,11 +629,16 @@ mod dirichlet {
         }
     }
 
-    /// Options that split every reduced system with a usable separator.
-    fn split_always(force_coupled: bool) -> DirichletOptions {
+    /// Options that split every reduced system with a usable separator: a breadth-first level,
+    /// or with `points` the first cut of their nested dissection.
+    fn split_always(
+        force_coupled: bool,
+        points: Option<&plateau::geometry::Positions>,
+    ) -> DirichletOptions {
         DirichletOptions {
             force_coupled,
             split_min: Some(0),
+            split_points: points.map(|p| p.as_slice().to_vec()),
             ..Default::default()
         }
     }
@@ -647,7 +652,12 @@ mod dirichlet {
             DVec3::new((v as f64).cos(), 0.5, v as f64 * 1e-2)
         });
         let b = random_mat(n, 3, 11);
-        for force_coupled in [false, true] {
+        for (force_coupled, points) in [
+            (false, None),
+            (true, None),
+            (false, Some(&pos)),
+            (true, Some(&pos)),
+        ] {
             let whole_opts = DirichletOptions {
                 force_coupled,
                 split_min: None,
@@ -655,16 +665,28 @@ mod dirichlet {
             };
             let mut whole = DirichletSolver::new(l.symbolic(), &cond, 3, &whole_opts).unwrap();
             let mut split =
-                DirichletSolver::new(l.symbolic(), &cond, 3, &split_always(force_coupled)).unwrap();
+                DirichletSolver::new(l.symbolic(), &cond, 3, &split_always(force_coupled, points))
+                    .unwrap();
             assert_eq!(whole.separator_len(), None);
-            // One breadth-first level across the 59 × 19 interior grid, a curve of 19 to 38
-            // vertices (three unknowns each in the coupled system).
+            // One breadth-first level across the 59 × 19 interior grid, or the dissection's cut
+            // across its longer side: a curve of 19 to 38 vertices (three unknowns each in the
+            // coupled system).
             let sep = split.separator_len().expect("split");
             let per_vertex = if force_coupled { 3 } else { 1 };
             assert!(
                 (19 * per_vertex..=38 * per_vertex).contains(&sep),
                 "separator of {sep} unknowns"
             );
+            if let Some(points) = points {
+                // The dissection's cut, its free vertices.
+                let cut = dissection(l.symbolic(), points.as_slice()).unwrap();
+                let [a, b, _] = cut.top;
+                let free = cut.order[a + b..]
+                    .iter()
+                    .filter(|&&v| !mesh.is_boundary_vertex(plateau::mesh::VertexId(v as u32)))
+                    .count();
+                assert_eq!(sep, free * per_vertex);
+            }
             let xw = whole.solve(l.as_ref(), b.as_ref()).unwrap();
             let xs = split.solve(l.as_ref(), b.as_ref()).unwrap();
             // The halves run one after the other on one thread, with the same bits.
@@ -673,7 +695,7 @@ mod dirichlet {
                 .build()
                 .unwrap();
             let x1 = one.install(|| {
-                DirichletSolver::new(l.symbolic(), &cond, 3, &split_always(force_coupled))
+                DirichletSolver::new(l.symbolic(), &cond, 3, &split_always(force_coupled, points))
                     .unwrap()
                     .solve(l.as_ref(), b.as_ref())
                     .unwrap()
@@ -732,7 +754,8 @@ mod dirichlet {
         let first = boundary_fixed(&mesh, |v| DVec3::new(v as f64 * 1e-3, 1.0, 0.0));
         let second = boundary_fixed(&mesh, |v| DVec3::new(0.0, (v as f64).sin(), -2.0));
         let cond: Vec<Condition> = first.iter().chain(&second).cloned().collect();
-        let mut s = DirichletSolver::new(both.symbolic(), &cond, 3, &split_always(false)).unwrap();
+        let mut s =
+            DirichletSolver::new(both.symbolic(), &cond, 3, &split_always(false, None)).unwrap();
         assert_eq!(s.separator_len(), Some(0));
         let x = s
             .solve(both.as_ref(), Mat::zeros(2 * n, 3).as_ref())
@@ -758,7 +781,8 @@ mod dirichlet {
         let p = pos1.as_slice();
         let cond = boundary_fixed(&mesh, |v| p[v] + DVec3::Z * p[v].x * p[v].y);
         let b = Mat::zeros(l1.nrows(), 3);
-        let mut s = DirichletSolver::new(l1.symbolic(), &cond, 3, &split_always(false)).unwrap();
+        let mut s =
+            DirichletSolver::new(l1.symbolic(), &cond, 3, &split_always(false, None)).unwrap();
         assert!(s.separator_len().is_some());
         s.solve(l1.as_ref(), b.as_ref()).unwrap();
         let again = s.solve(l2.as_ref(), b.as_ref()).unwrap();
@@ -794,7 +818,8 @@ mod dirichlet {
                     .position(|&i| i == bad)
                     .unwrap();
             l.val_mut()[k] = -50.0;
-            let mut s = DirichletSolver::new(l.symbolic(), &cond, 1, &split_always(false)).unwrap();
+            let mut s =
+                DirichletSolver::new(l.symbolic(), &cond, 1, &split_always(false, None)).unwrap();
             assert!(s.separator_len().is_some());
             let err = s
                 .solve(l.as_ref(), Mat::zeros(l.nrows(), 1).as_ref())

@@ -48,7 +48,11 @@ pub fn harmonic_p1(
     conditions: &[Condition],
     dim: usize,
 ) -> Result<HarmonicMap<VertexData<DVec3>>, HarmonicError> {
-    P1HarmonicSolver::new(mesh, conditions, dim)?.solve(mesh, pos)
+    let options = DirichletOptions {
+        split_points: Some(pos.as_slice().to_vec()),
+        ..Default::default()
+    };
+    P1HarmonicSolver::with_options(mesh, conditions, dim, &options)?.solve(mesh, pos)
 }
 
 /// The discrete harmonic map v ∈ S*_h (Crouzeix–Raviart, values at edge midpoints, Polthier

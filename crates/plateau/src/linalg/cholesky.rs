@@ -459,7 +459,7 @@ pub(crate) fn amd_order(
     Ok(fwd)
 }
 
-fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError> {
+pub(crate) fn inverse_permutation(fwd: &[usize], n: usize) -> Result<Vec<usize>, SolveError> {
     if fwd.len() != n {
         return Err(SolveError::InvalidOrdering { n });
     }

@@ -25,8 +25,9 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRe
 use faer::{Mat, MatRef};
 use glam::DVec3;
 
-use super::cholesky::{check_finite, CholeskyOptions};
-use super::split::{Analysis, Factor};
+use super::cholesky::{check_finite, CholeskyOptions, Renumbered};
+use super::nested_dissection::dissection;
+use super::split::{renumber_dissected, Analysis, Factor};
 use super::{check_rhs, square, sym_lower_mul_add, SolveError};
 
 /// The condition on one vertex of a (vector-valued) Dirichlet problem (Polthier Definition 21).
@@ -77,11 +78,19 @@ pub struct DirichletOptions {
     pub reuse: Option<FactorReuse>,
     /// Reduced systems with at least this many unknowns are split across a vertex separator
     /// into two halves factored and solved in parallel (one level of nested dissection, see
-    /// `linalg::split`; each half is ordered by AMD and factored supernodally on one thread,
-    /// whatever `cholesky` says);
+    /// `linalg::split`; each half is factored supernodally on one thread, whatever `cholesky`
+    /// says);
     /// `None` never splits. The result is the same up to rounding and does not depend on the
     /// number of threads.
     pub split_min: Option<usize>,
+    /// Vertex positions (one per vertex) for the split: with them the separator is the first
+    /// cut of a geometric nested dissection of the vertex graph
+    /// ([`nested_dissection`](super::nested_dissection::nested_dissection)) and each half keeps
+    /// the dissection's order; without them (or if that cut is unusable) it is a level of a
+    /// breadth-first level structure and each half is ordered by AMD. On the 100k-vertex
+    /// Pinkall–Polthier benchmark cylinder the dissection's halves take fewer flops and a
+    /// fraction of the analysis time (`benches/results/2026-12-22-pp-step-dissection.md`).
+    pub split_points: Option<Vec<DVec3>>,
 }
 
 /// The default [`DirichletOptions::split_min`]: below it one factorisation on one thread is
@@ -95,6 +104,7 @@ impl Default for DirichletOptions {
             force_coupled: false,
             reuse: None,
             split_min: Some(SPLIT_MIN_UNKNOWNS),
+            split_points: None,
         }
     }
 }
@@ -226,6 +236,50 @@ fn truncate(v: DVec3, dim: usize) -> DVec3 {
         if dim > 1 { v.y } else { 0.0 },
         if dim > 2 { v.z } else { 0.0 },
     )
+}
+
+/// The reduced system (`natural`: `k[v]` consecutive unknowns per vertex v) split at
+/// the first cut of a nested dissection of `pattern`'s vertex graph by
+/// [`DirichletOptions::split_points`], if the options ask for a split of its size, give the
+/// points, and the cut is usable; `None` otherwise.
+///
+/// # Errors
+/// [`SolveError::DimensionMismatch`] if the points are not one per vertex,
+/// [`SolveError::NonFinite`] for a non-finite point; those of the analysis.
+fn dissected_split(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    natural: SymbolicSparseColMatRef<'_, usize>,
+    k: &[u8],
+    options: &DirichletOptions,
+) -> Result<Option<Renumbered<Analysis>>, SolveError> {
+    let m = natural.nrows();
+    let (Some(points), true) = (
+        &options.split_points,
+        options.split_min.is_some_and(|min| m >= min && m >= 2),
+    ) else {
+        return Ok(None);
+    };
+    let d = dissection(pattern, points)?;
+    // Unknowns of vertex v: offset[v] .. offset[v] + k[v], in vertex order.
+    let mut offset = Vec::with_capacity(k.len());
+    let mut next = 0;
+    for &kv in k {
+        offset.push(next);
+        next += usize::from(kv);
+    }
+    let unknowns = |vs: &[usize]| -> Vec<usize> {
+        vs.iter()
+            .flat_map(|&v| offset[v]..offset[v] + usize::from(k[v]))
+            .collect()
+    };
+    let [a, b, _] = d.top;
+    let parts = [
+        unknowns(&d.order[..a]),
+        unknowns(&d.order[a..a + b]),
+        unknowns(&d.order[a + b..]),
+    ];
+    let sizes = [parts[0].len(), parts[1].len(), parts[2].len()];
+    renumber_dissected(natural, parts.concat(), sizes)
 }
 
 impl DirichletSolver {
@@ -394,7 +448,10 @@ impl DirichletSolver {
         // to its row of K.
         let natural = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
         let (k_pattern, dof_at, symbolic) = if m > 0 {
-            let r = Analysis::renumber(natural.as_ref(), &options.cholesky, options.split_min)?;
+            let r = match dissected_split(pattern, natural.as_ref(), &k, options)? {
+                Some(r) => r,
+                None => Analysis::renumber(natural.as_ref(), &options.cholesky, options.split_min)?,
+            };
             src = r.entries_to_new(&src);
             if !decoupled {
                 coef = r.entries_to_new(&coef);

@@ -15,6 +15,8 @@ use super::{symmetric_adjacency, SolveError};
 const LEAF: usize = 8;
 
 struct Nd<'a> {
+    /// Sizes of the first cut: (left half, right half without the separator, separator).
+    top: Option<[usize; 3]>,
     adj_ptr: Vec<usize>,
     adj: Vec<usize>,
     points: &'a [DVec3],
@@ -68,6 +70,7 @@ impl Nd<'_> {
         }
         let (rest, sep) = right.split_at_mut(end);
         let sep = sep.to_vec();
+        self.top.get_or_insert([left.len(), rest.len(), sep.len()]);
         self.dissect(left);
         self.dissect(rest);
         self.order.extend_from_slice(&sep);
@@ -84,6 +87,26 @@ pub fn nested_dissection(
     pattern: SymbolicSparseColMatRef<'_, usize>,
     points: &[DVec3],
 ) -> Result<Vec<usize>, SolveError> {
+    Ok(dissection(pattern, points)?.order)
+}
+
+/// A nested-dissection ordering with the sizes of its first cut.
+#[derive(Clone, Debug)]
+pub struct Dissection {
+    /// `order[i]` = old index of new row `i`.
+    pub order: Vec<usize>,
+    /// (|P₀|, |P₁|, |S|) of the first cut: `order` numbers P₀, then P₁, then the separator S, and
+    /// no vertex of P₀ is adjacent to one of P₁. `[n, 0, 0]` when the graph was too small to
+    /// cut.
+    pub top: [usize; 3],
+}
+
+/// [`nested_dissection`] with the sizes of the first cut, which make it one level of a split
+/// factorisation (`linalg::split`).
+pub fn dissection(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    points: &[DVec3],
+) -> Result<Dissection, SolveError> {
     let n = pattern.nrows();
     for (what, got) in [
         ("matrix columns", pattern.ncols()),
@@ -106,6 +129,7 @@ pub fn nested_dissection(
     }
     let (adj_ptr, adj) = symmetric_adjacency(pattern);
     let mut nd = Nd {
+        top: None,
         adj_ptr,
         adj,
         points,
@@ -116,5 +140,8 @@ pub fn nested_dissection(
     let mut verts: Vec<usize> = (0..n).collect();
     nd.dissect(&mut verts);
     debug_assert_eq!(nd.order.len(), n);
-    Ok(nd.order)
+    Ok(Dissection {
+        top: nd.top.unwrap_or([n, 0, 0]),
+        order: nd.order,
+    })
 }

@@ -1,6 +1,5 @@
 //! A sparse Cholesky factorisation split across a vertex separator into two halves that are
-//! factored and solved on two threads: one level of George's nested dissection, each half
-//! ordered by approximate minimum degree.
+//! factored and solved on two threads: one level of George's nested dissection.
 //!
 //! Number the unknowns as $(P_0, P_1, S)$, where no entry of the symmetric positive definite
 //! matrix $A$ couples $P_0$ and $P_1$. Its Cholesky factor is then
@@ -20,10 +19,12 @@
 //! $L_S L_S^\top x_S = b_S + M_0 y_0 + M_1 y_1$; and runs each half's back substitution with
 //! $M_i^\top x_S$ in its separator rows, which returns $x_i$ there and $x_S$ in the separator.
 //!
-//! The separator comes from a rooted level structure (breadth-first levels from a
-//! pseudo-peripheral vertex): the vertices of one level that touch the next, the level chosen to
-//! balance the halves, and chosen once more if the halves' factorisation work (the flops of their
-//! symbolic factors) differs by more than 5%. On the surface meshes of this crate it is a curve
+//! The separator is a caller's ([`renumber_dissected`]: the first cut of a geometric nested
+//! dissection, the halves in its order), or comes from a rooted level structure
+//! ([`Analysis::renumber`], each half then ordered by approximate minimum degree): breadth-first
+//! levels from a pseudo-peripheral vertex, the vertices of one level that touch the next, the
+//! level chosen to balance the halves, and chosen once more if the halves' factorisation work
+//! (the flops of their symbolic factors) differs by more than 5%. On the surface meshes of this crate it is a curve
 //! across the mesh: 312 of the 98,592 unknowns of the Pinkall–Polthier benchmark cylinder. The result equals the unsplit factorisation's up to rounding, and
 //! depends only on the matrix, never on the number of threads: on one thread the halves run one
 //! after the other.
@@ -42,8 +43,8 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRe
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Spec};
 
 use super::cholesky::{
-    amd_order, Cholesky, CholeskyOptions, FactorScalar, Renumbered, SymbolicCholesky,
-    SymmetricOrdering,
+    amd_order, inverse_permutation, Cholesky, CholeskyOptions, FactorScalar, Renumbered,
+    SymbolicCholesky, SymmetricOrdering,
 };
 use super::{check_rhs, square, symmetric_adjacency, SolveError};
 
@@ -129,6 +130,73 @@ impl Analysis {
             Analysis::Split(s) => Some(s.sizes[2]),
         }
     }
+}
+
+/// Whether a separator splitting the unknowns into halves and separator of `sizes` =
+/// (|P₀|, |P₁|, |S|) is worth the split: |S| at most [`MAX_SEPARATOR`] and
+/// [`MAX_SEPARATOR_PER_ROOT`]·√n, the smaller half at least 1/[`MIN_HALF_FRACTION`] of the rest.
+fn usable(sizes: [usize; 3]) -> bool {
+    let [n0, n1, sep] = sizes;
+    let n = n0 + n1 + sep;
+    sep <= MAX_SEPARATOR
+        && sep as f64 <= MAX_SEPARATOR_PER_ROOT * (n as f64).sqrt()
+        && n0.min(n1) * MIN_HALF_FRACTION >= n - sep
+}
+
+/// Renumbers the lower-triangle `pattern` by a dissection `fwd` (`fwd[i]` = old index of new row
+/// i) that numbers $P_0$, then $P_1$, then the separator $S$, of `sizes` = (|P₀|, |P₁|, |S|), each
+/// half in the order `fwd` gives it, and analyses it split; `None` if the separator is not
+/// [`usable`], if an entry of `pattern` couples $P_0$ and $P_1$, or if a half does not come out
+/// supernodal. This takes the cut and the halves' orderings from the caller (a geometric nested
+/// dissection: `linalg::nested_dissection`) instead of searching a level structure and ordering
+/// each half by AMD as [`Analysis::renumber`] does.
+///
+/// # Errors
+/// [`SolveError::InvalidOrdering`] if `fwd` is not a permutation of the rows,
+/// [`SolveError::DimensionMismatch`] if `sizes` does not add up to them; otherwise as
+/// [`SymbolicCholesky::new`].
+pub(crate) fn renumber_dissected(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    fwd: Vec<usize>,
+    sizes: [usize; 3],
+) -> Result<Option<Renumbered<Analysis>>, SolveError> {
+    let n = square(pattern.nrows(), pattern.ncols())?;
+    if sizes.iter().sum::<usize>() != n {
+        return Err(SolveError::DimensionMismatch {
+            what: "dissection sizes",
+            expected: n,
+            got: sizes.iter().sum(),
+        });
+    }
+    if !usable(sizes) {
+        return Ok(None);
+    }
+    // Which part each row is in, by its new number.
+    let new_of = inverse_permutation(&fwd, n)?;
+    let part = |v: usize| match new_of[v] {
+        k if k < sizes[0] => 0u8,
+        k if k < sizes[0] + sizes[1] => 1,
+        _ => 2,
+    };
+    let crosses = (0..n).any(|j| {
+        pattern
+            .row_idx_of_col_raw(j)
+            .iter()
+            .any(|&i| part(i).min(part(j)) == 0 && part(i).max(part(j)) == 1)
+    });
+    if crosses {
+        return Ok(None);
+    }
+    let r = Renumbered::with_order(pattern, fwd, |p| {
+        Ok(Arc::new(SplitAnalysis::new(p, sizes)?))
+    })?;
+    let supernodal = r.symbolic.halves.iter().all(|h| h.symbolic.is_supernodal());
+    Ok(supernodal.then_some(Renumbered {
+        symbolic: Analysis::Split(r.symbolic),
+        pattern: r.pattern,
+        dest: r.dest,
+        new_of: r.new_of,
+    }))
 }
 
 /// Halves whose estimated factorisation work differs by more than this ratio are rebalanced once
@@ -359,11 +427,7 @@ impl Levels {
         let (_, level) = best?;
         let sep = fronts[level];
         let before = sizes[..level].iter().sum::<usize>() + sizes[level] - sep;
-        let smaller = before.min(n - before - sep);
-        if sep > MAX_SEPARATOR
-            || sep as f64 > MAX_SEPARATOR_PER_ROOT * (n as f64).sqrt()
-            || smaller * MIN_HALF_FRACTION < n - sep
-        {
+        if !usable([before, n - before - sep, sep]) {
             return None;
         }
         Some(
@@ -877,6 +941,81 @@ mod tests {
                 "edge ({a}, {b}) joins the halves"
             );
         }
+    }
+
+    #[test]
+    fn a_dissection_is_split_at_its_first_cut_and_solves() {
+        // The graph Laplacian of a 40 × 30 grid plus 0.1 I, the grid's vertices at their integer
+        // coordinates, ordered by the geometric nested dissection.
+        let (nx, ny) = (40, 30);
+        let (n, edges) = grid(nx, ny);
+        let pattern = lower_pattern(n, &edges);
+        let (ptr, _) = symmetric_adjacency(pattern.as_ref());
+        let points: Vec<glam::DVec3> = (0..n)
+            .map(|v| glam::DVec3::new((v % nx) as f64, (v / nx) as f64, 0.0))
+            .collect();
+        let d = crate::linalg::nested_dissection::dissection(pattern.as_ref(), &points).unwrap();
+        // The first cut halves the longer side: a separator of one grid column.
+        assert_eq!(d.top[2], ny, "{:?}", d.top);
+        assert_eq!(d.top.iter().sum::<usize>(), n);
+        let r = renumber_dissected(pattern.as_ref(), d.order.clone(), d.top)
+            .unwrap()
+            .expect("a usable cut");
+        assert_eq!(r.symbolic.separator(), Some(ny));
+        let values: Vec<f64> = (0..n)
+            .flat_map(|j| {
+                let ptr = &ptr;
+                pattern.row_idx_of_col_raw(j).iter().map(move |&i| {
+                    if i == j {
+                        (ptr[j + 1] - ptr[j]) as f64 + 0.1
+                    } else {
+                        -1.0
+                    }
+                })
+            })
+            .collect();
+        let k = r.entries_to_new(&values);
+        let a = SparseColMatRef::new(r.pattern.as_ref(), &k);
+        let dense = a.to_dense();
+        let full = Mat::<f64>::from_fn(
+            n,
+            n,
+            |i, j| if i >= j { dense[(i, j)] } else { dense[(j, i)] },
+        );
+        let b = Mat::<f64>::from_fn(n, 1, |i, _| ((i * 7) % 11) as f64 - 5.0);
+        let mut x = b.clone();
+        Factor::<f64>::new(&r.symbolic, a)
+            .unwrap()
+            .solve_in_place(x.as_mut())
+            .unwrap();
+        let ax = &full * &x;
+        let residual = (0..n)
+            .map(|i| (ax[(i, 0)] - b[(i, 0)]).abs())
+            .fold(0.0, f64::max);
+        assert!(residual < 1e-11, "residual {residual:e}");
+
+        // Sizes that move a separator vertex into a half leave an entry between the halves:
+        // refused, not factored wrongly.
+        let [n0, n1, ns] = d.top;
+        let moved = renumber_dissected(pattern.as_ref(), d.order.clone(), [n0, n1 + 1, ns - 1]);
+        assert!(moved.unwrap().is_none());
+        // Unbalanced halves are refused too.
+        let unbalanced =
+            renumber_dissected(pattern.as_ref(), d.order.clone(), [n0 + n1 - 10, 10, ns]);
+        assert!(unbalanced.unwrap().is_none());
+        // So is a separator above 2√n.
+        assert!(usable([480, 480, 64]) && !usable([480, 480, 65]));
+        // A repeated row is not a permutation; sizes must add up.
+        let mut repeated = d.order.clone();
+        repeated[1] = repeated[0];
+        assert!(matches!(
+            renumber_dissected(pattern.as_ref(), repeated, d.top),
+            Err(SolveError::InvalidOrdering { .. })
+        ));
+        assert!(matches!(
+            renumber_dissected(pattern.as_ref(), d.order, [n0, n1, ns + 1]),
+            Err(SolveError::DimensionMismatch { .. })
+        ));
     }
 
     #[test]

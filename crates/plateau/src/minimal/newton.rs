@@ -27,8 +27,9 @@
 //! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
 //! dissection of the vertex graph on large blocks) is computed once per connectivity; the
 //! tangential block's, the larger, runs on a second thread during the normal steps. A normal
-//! block of 20k DOFs or more is split across a separator into two halves factored and solved on
-//! two threads (`linalg::split`), so that the normal steps use both cores too.
+//! block of 20k DOFs or more is split into two halves factored and solved on two threads
+//! (`linalg::split`), so that the normal steps use both cores too; the separator is the nested
+//! dissection's first cut, and the halves keep its order.
 //! The per-triangle Hessians are computed in parallel and added into the blocks in face order,
 //! so results do not depend on the thread count. The measurements behind the split are in the
 //! docs of the (private) `NewtonSystem`.
@@ -78,7 +79,7 @@ use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
 use crate::linalg::cg::{operator_cg, CgEnd};
 use crate::linalg::cholesky::{check_finite, Renumbered};
-use crate::linalg::nested_dissection::nested_dissection;
+use crate::linalg::nested_dissection::{dissection, Dissection};
 use crate::linalg::split;
 use crate::linalg::{CholeskyOptions, Condition, FactorScalar, SolveError, SymmetricOrdering};
 use crate::mesh::{subdivide, SurfaceMesh, VertexData, VertexId};
@@ -410,26 +411,68 @@ pub(crate) fn dof_order(order: &[usize], offset: &[usize], k: &[usize]) -> Vec<u
 
 impl<T: FactorScalar> Block<T> {
     /// The block's pattern and symbolic factorisation on the vertex adjacency `vertices`,
-    /// ordered by `order` (a nested dissection of the vertices, each vertex's DOFs kept together
-    /// since its block is dense) when given, else by AMD; with `split_min`, a block of that many
-    /// DOFs or more is split across a separator into two halves factored and solved on two
-    /// threads (see `linalg::split`; it then orders each half by AMD).
+    /// ordered by the nested dissection `dissected` of the vertices (each vertex's DOFs kept
+    /// together since its block is dense) when given, else by AMD. With `split_min`, a block of
+    /// that many DOFs or more is split into two halves factored and solved on two threads (see
+    /// `linalg::split`): at the dissection's first cut, the halves in its order; without a
+    /// dissection, or if its cut is not usable, across a level structure with each half ordered
+    /// by AMD.
     fn new(
         vertices: SymbolicSparseColMatRef<'_, usize>,
         first: Vec<usize>,
         k: Vec<usize>,
-        order: Option<&[usize]>,
+        dissected: Option<&Dissection>,
         split_min: Option<usize>,
+    ) -> Result<Self, MinimalError> {
+        let mut block = Self::layout(vertices, first, k);
+        let order = dissected.map(|d| d.order.as_slice());
+        if let Some(options) = block.analysis_options(order) {
+            let pattern = (*block.pattern).as_ref();
+            // Split at the dissection's first cut, its halves in its order; else across a
+            // level structure, each half by AMD.
+            let at_cut = match dissected {
+                Some(d) if split_min.is_some_and(|min| block.n_dofs >= min) => {
+                    let fwd = dof_order(&d.order, &block.offset, &block.k);
+                    split::renumber_dissected(pattern, fwd, block.dof_sizes(d))?
+                }
+                _ => None,
+            };
+            let analysis = match at_cut {
+                Some(a) => a,
+                None => split::Analysis::renumber(pattern, &options, split_min)?,
+            };
+            block.symbolic = Analysis::ready(Some(analysis));
+        }
+        Ok(block)
+    }
+
+    /// [`Block::new`] by the vertex order `order` (AMD if `None`), never split.
+    fn new_ordered(
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+        first: Vec<usize>,
+        k: Vec<usize>,
+        order: Option<&[usize]>,
     ) -> Result<Self, MinimalError> {
         let mut block = Self::layout(vertices, first, k);
         if let Some(options) = block.analysis_options(order) {
             block.symbolic = Analysis::ready(Some(split::Analysis::renumber(
                 (*block.pattern).as_ref(),
                 &options,
-                split_min,
+                None,
             )?));
         }
         Ok(block)
+    }
+
+    /// The block's DOFs in each part of the dissection's first cut: (P₀, P₁, S).
+    fn dof_sizes(&self, d: &Dissection) -> [usize; 3] {
+        let [a, b, _] = d.top;
+        let count = |vs: &[usize]| vs.iter().map(|&v| self.k[v]).sum::<usize>();
+        [
+            count(&d.order[..a]),
+            count(&d.order[a..a + b]),
+            count(&d.order[a + b..]),
+        ]
     }
 
     /// [`Block::new`] with the symbolic factorisation running on its own thread until the first
@@ -674,14 +717,15 @@ impl NewtonSystem {
         // blocks, AMD on small ones, where it is as good and the dissection's overhead dominates
         // (benches/results/2026-12-14-minimal.md).
         let n_free = free.iter().filter(|&&f| f).count();
-        let order = match ordering {
+        let dissected = match ordering {
             NewtonOrdering::Amd => None,
-            NewtonOrdering::NestedDissection => Some(nested_dissection(vertices, pos.as_slice())?),
+            NewtonOrdering::NestedDissection => Some(dissection(vertices, pos.as_slice())?),
             _ if n_free >= NESTED_DISSECTION_MIN_DOFS => {
-                Some(nested_dissection(vertices, pos.as_slice())?)
+                Some(dissection(vertices, pos.as_slice())?)
             }
             _ => None,
         };
+        let order = dissected.as_ref().map(|d| d.order.as_slice());
         let dofs = conditions.iter().map(|c| tangent_basis(c).0).collect();
         let rest_k = conditions
             .iter()
@@ -695,14 +739,14 @@ impl NewtonSystem {
             vertices,
             free.iter().map(|&f| usize::from(f)).collect(),
             rest_k,
-            order.as_deref(),
+            order,
         );
         // The normal steps factor this block alone: split, it keeps both cores busy.
         let normal = Block::new(
             vertices,
             vec![0; n],
             free.iter().map(|&f| usize::from(f)).collect(),
-            order.as_deref(),
+            dissected.as_ref(),
             Some(NORMAL_SPLIT_MIN_DOFS),
         )?;
         let nnz = pattern.nnz();
@@ -718,7 +762,7 @@ impl NewtonSystem {
             normal_hessian: vec![0.0; nnz],
             coupled: None,
             coupled_current: false,
-            order,
+            order: dissected.map(|d| d.order),
             dofs,
         })
     }
@@ -837,12 +881,11 @@ impl NewtonSystem {
     fn factor_coupled(&mut self, mu: f64) -> Result<bool, MinimalError> {
         let vertices = self.hessian.pattern.symbolic();
         if self.coupled.is_none() {
-            self.coupled = Some(Block::new(
+            self.coupled = Some(Block::new_ordered(
                 vertices,
                 vec![0; self.dofs.len()],
                 self.dofs.clone(),
                 self.order.as_deref(),
-                None,
             )?);
         }
         let op = Operator {
@@ -981,8 +1024,12 @@ enum FullStep {
 }
 
 /// Normal blocks of at least this many DOFs are split across a separator into two halves on two
-/// threads (`linalg::split`, each half AMD-ordered): the catenoid problem's Newton solve 10% faster
-/// at 50k and 200k vertices (medians of 3 interleaved runs, 2026-12-20).
+/// threads (`linalg::split`): the catenoid problem's Newton solve 10% faster at 50k and 200k
+/// vertices with a level-structure separator and AMD halves (medians of 3 interleaved runs,
+/// 2026-12-20). At the nested dissection's first cut instead (2026-12-22), the 50k normal
+/// block's analysis took 27 against 77 ms and its halves 0.12 / 0.12 against 0.16 / 0.15 GFlop;
+/// at 200k 0.10 against 0.33 s and 0.98 / 0.99 against 1.37 / 1.20 GFlop, and the solve was
+/// 4% (50k) and 7% (200k) faster (3 interleaved runs).
 #[cfg(not(test))]
 const NORMAL_SPLIT_MIN_DOFS: usize = crate::linalg::dirichlet::SPLIT_MIN_UNKNOWNS;
 /// The unit tests below split every normal block with a usable separator, so that their exact
@@ -1850,6 +1897,14 @@ mod tests {
     fn block_preconditioned_full_step_is_the_exact_newton_step() {
         // Conjugate gradients with the two blocks as preconditioner, to a tight tolerance, give
         // the solution of the whole reduced system; the normal step solves the normal block.
+        // With AMD the normal block is split across a level structure, with nested dissection at
+        // the dissection's first cut.
+        for ordering in [NewtonOrdering::Auto, NewtonOrdering::NestedDissection] {
+            check_full_step(ordering);
+        }
+    }
+
+    fn check_full_step(ordering: NewtonOrdering) {
         let (mesh, pos) = test_util::grid(5, 4, 0.2, 0.35, 7);
         let conditions: Vec<Condition> = mesh
             .vertices()
@@ -1861,7 +1916,7 @@ mod tests {
                 }
             })
             .collect();
-        let mut sys = NewtonSystem::new(&mesh, &conditions, &pos, NewtonOrdering::Auto).unwrap();
+        let mut sys = NewtonSystem::new(&mesh, &conditions, &pos, ordering).unwrap();
         sys.linearise(&mesh, &pos, 1).unwrap();
         sys.set_frames(&mesh, &pos).unwrap();
         let mu = 0.05;
@@ -1873,6 +1928,10 @@ mod tests {
             .known()
             .and_then(|r| r.symbolic.separator());
         assert!(separator.is_some_and(|s| s > 0), "separator {separator:?}");
+        if ordering == NewtonOrdering::NestedDissection {
+            let cut = dissection(P1Pattern::new(&mesh).symbolic(), pos.as_slice()).unwrap();
+            assert_eq!(separator, Some(sys.normal.dof_sizes(&cut)[2]));
+        }
         let g = geometry::area_gradient(&mesh, &pos);
         let FullStep::Direction {
             delta, converged, ..

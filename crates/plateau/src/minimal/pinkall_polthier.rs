@@ -688,7 +688,12 @@ impl<'a> Run<'a> {
         }
         let t = Instant::now();
         let mesh = self.mesh.clone();
-        let mut pp = PinkallPolthier::new(&mesh, &self.problem.conditions)?;
+        // Split large systems at a nested dissection of the surface the phase starts from.
+        let options = crate::linalg::DirichletOptions {
+            split_points: Some(self.m.as_slice().to_vec()),
+            ..Default::default()
+        };
+        let mut pp = PinkallPolthier::with_options(&mesh, &self.problem.conditions, &options)?;
         while self.running() {
             let f_i = pp.step(&mesh, &self.m)?;
             let (image, energy) = (f_i.image.clone(), f_i.dirichlet_energy);
