@@ -26,10 +26,11 @@
 //! chord corrections' block step becomes a chord step with that factor). Each block's sparsity
 //! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
 //! dissection of the vertex graph on large blocks) is computed once per connectivity; the
-//! tangential block's, the larger, runs on a second thread during the normal steps. A normal
-//! block of 20k DOFs or more is split into two halves factored and solved on two threads
-//! (`linalg::split`), so that the normal steps use both cores too; the separator is the nested
-//! dissection's first cut, and the halves keep its order.
+//! tangential block's, the larger, runs on a second thread during the normal steps. A block of
+//! 20k DOFs or more is split into two halves factored and solved on two threads
+//! (`linalg::split`), so that the normal steps use both cores too and the full steps balance the
+//! two blocks' work over them; the separator is the nested dissection's first cut, and the
+//! halves keep its order.
 //! The per-triangle Hessians are computed in parallel and added into the blocks in face order,
 //! so results do not depend on the thread count. The measurements behind the split are in the
 //! docs of the (private) `NewtonSystem`.
@@ -409,6 +410,31 @@ pub(crate) fn dof_order(order: &[usize], offset: &[usize], k: &[usize]) -> Vec<u
         .collect()
 }
 
+/// A block's split at the first cut of a nested dissection: the DOF order (`fwd[i]` = DOF of
+/// row i) and (|P₀|, |P₁|, |S|).
+#[derive(Clone, Debug)]
+struct Cut {
+    fwd: Vec<usize>,
+    sizes: [usize; 3],
+}
+
+/// Renumbers and analyses a block's `pattern`: split at `cut` if given and usable, else as
+/// `split::Analysis::renumber` (split across a level structure at `split_min` DOFs or more, or
+/// whole with `options`).
+fn analyse(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    options: &CholeskyOptions,
+    cut: Option<Cut>,
+    split_min: Option<usize>,
+) -> Result<Renumbered<split::Analysis>, SolveError> {
+    if let Some(Cut { fwd, sizes }) = cut {
+        if let Some(a) = split::renumber_dissected(pattern, fwd, sizes)? {
+            return Ok(a);
+        }
+    }
+    split::Analysis::renumber(pattern, options, split_min)
+}
+
 impl<T: FactorScalar> Block<T> {
     /// The block's pattern and symbolic factorisation on the vertex adjacency `vertices`,
     /// ordered by the nested dissection `dissected` of the vertices (each vertex's DOFs kept
@@ -425,43 +451,65 @@ impl<T: FactorScalar> Block<T> {
         split_min: Option<usize>,
     ) -> Result<Self, MinimalError> {
         let mut block = Self::layout(vertices, first, k);
-        let order = dissected.map(|d| d.order.as_slice());
-        if let Some(options) = block.analysis_options(order) {
-            let pattern = (*block.pattern).as_ref();
-            // Split at the dissection's first cut, its halves in its order; else across a
-            // level structure, each half by AMD.
-            let at_cut = match dissected {
-                Some(d) if split_min.is_some_and(|min| block.n_dofs >= min) => {
-                    let fwd = dof_order(&d.order, &block.offset, &block.k);
-                    split::renumber_dissected(pattern, fwd, block.dof_sizes(d))?
-                }
-                _ => None,
-            };
-            let analysis = match at_cut {
-                Some(a) => a,
-                None => split::Analysis::renumber(pattern, &options, split_min)?,
-            };
+        if let Some(options) = block.analysis_options(dissected) {
+            let cut = block.cut(dissected, split_min);
+            let analysis = analyse((*block.pattern).as_ref(), &options, cut, split_min)?;
             block.symbolic = Analysis::ready(Some(analysis));
         }
         Ok(block)
     }
 
-    /// [`Block::new`] by the vertex order `order` (AMD if `None`), never split.
-    fn new_ordered(
+    /// [`Block::new`] with the symbolic factorisation running on its own thread until the first
+    /// factorisation needs it, so that it overlaps with work on the other blocks (or done at
+    /// that point if no thread can be started).
+    fn new_in_background(
         vertices: SymbolicSparseColMatRef<'_, usize>,
         first: Vec<usize>,
         k: Vec<usize>,
-        order: Option<&[usize]>,
-    ) -> Result<Self, MinimalError> {
+        dissected: Option<&Dissection>,
+        split_min: Option<usize>,
+    ) -> Self {
         let mut block = Self::layout(vertices, first, k);
-        if let Some(options) = block.analysis_options(order) {
-            block.symbolic = Analysis::ready(Some(split::Analysis::renumber(
-                (*block.pattern).as_ref(),
-                &options,
-                None,
-            )?));
+        if let Some(options) = block.analysis_options(dissected) {
+            let cut = block.cut(dissected, split_min);
+            let (pattern, on_thread, cut_on_thread) =
+                (Arc::clone(&block.pattern), options.clone(), cut.clone());
+            let run = move || analyse((*pattern).as_ref(), &on_thread, cut_on_thread, split_min);
+            block.symbolic = match std::thread::Builder::new().spawn(run) {
+                Ok(handle) => Analysis {
+                    done: Ok(None),
+                    running: Some(handle),
+                },
+                Err(_) => Analysis {
+                    done: analyse((*block.pattern).as_ref(), &options, cut, split_min).map(Some),
+                    running: None,
+                },
+            };
         }
-        Ok(block)
+        block
+    }
+
+    /// The analysis options for the ordering of `dissected` (AMD if `None`; see
+    /// [`Block::new`]); `None` for a block without DOFs.
+    fn analysis_options(&self, dissected: Option<&Dissection>) -> Option<CholeskyOptions> {
+        let ordering = match dissected {
+            Some(d) => SymmetricOrdering::Custom(dof_order(&d.order, &self.offset, &self.k)),
+            _ => SymmetricOrdering::Amd,
+        };
+        (self.n_dofs > 0).then(|| CholeskyOptions {
+            ordering,
+            ..CholeskyOptions::default()
+        })
+    }
+
+    /// The split at the dissection's first cut, if there is a dissection and the block has at
+    /// least `split_min` DOFs: its DOF order and (|P₀|, |P₁|, |S|) in DOFs.
+    fn cut(&self, dissected: Option<&Dissection>, split_min: Option<usize>) -> Option<Cut> {
+        let d = dissected.filter(|_| split_min.is_some_and(|min| self.n_dofs >= min))?;
+        Some(Cut {
+            fwd: dof_order(&d.order, &self.offset, &self.k),
+            sizes: self.dof_sizes(d),
+        })
     }
 
     /// The block's DOFs in each part of the dissection's first cut: (P₀, P₁, S).
@@ -473,47 +521,6 @@ impl<T: FactorScalar> Block<T> {
             count(&d.order[a..a + b]),
             count(&d.order[a + b..]),
         ]
-    }
-
-    /// [`Block::new`] with the symbolic factorisation running on its own thread until the first
-    /// factorisation needs it, so that it overlaps with work on the other blocks (or done at
-    /// that point if no thread can be started).
-    fn new_in_background(
-        vertices: SymbolicSparseColMatRef<'_, usize>,
-        first: Vec<usize>,
-        k: Vec<usize>,
-        order: Option<&[usize]>,
-    ) -> Self {
-        let mut block = Self::layout(vertices, first, k);
-        if let Some(options) = block.analysis_options(order) {
-            let (pattern, on_thread) = (Arc::clone(&block.pattern), options.clone());
-            let analyse = move || split::Analysis::renumber((*pattern).as_ref(), &on_thread, None);
-            block.symbolic = match std::thread::Builder::new().spawn(analyse) {
-                Ok(handle) => Analysis {
-                    done: Ok(None),
-                    running: Some(handle),
-                },
-                Err(_) => Analysis {
-                    done: split::Analysis::renumber((*block.pattern).as_ref(), &options, None)
-                        .map(Some),
-                    running: None,
-                },
-            };
-        }
-        block
-    }
-
-    /// The analysis options for the ordering `order` (see [`Block::new`]); `None` for a block
-    /// without DOFs.
-    fn analysis_options(&self, order: Option<&[usize]>) -> Option<CholeskyOptions> {
-        let ordering = match order {
-            Some(order) => SymmetricOrdering::Custom(dof_order(order, &self.offset, &self.k)),
-            _ => SymmetricOrdering::Amd,
-        };
-        (self.n_dofs > 0).then(|| CholeskyOptions {
-            ordering,
-            ..CholeskyOptions::default()
-        })
     }
 
     /// The block's numbering and pattern, not yet analysed.
@@ -695,8 +702,9 @@ struct NewtonSystem {
     coupled: Option<Block<f64>>,
     /// Whether `coupled` holds the factorisation of the current full step.
     coupled_current: bool,
-    /// The vertex ordering of the blocks (`None`: AMD), kept for `coupled`.
-    order: Option<Vec<usize>>,
+    /// The nested dissection of the vertices that orders the blocks (`None`: AMD), kept for
+    /// `coupled`.
+    dissected: Option<Dissection>,
     /// Per vertex: its number of free DOFs (`tangent_basis`).
     dofs: Vec<usize>,
 }
@@ -725,7 +733,6 @@ impl NewtonSystem {
             }
             _ => None,
         };
-        let order = dissected.as_ref().map(|d| d.order.as_slice());
         let dofs = conditions.iter().map(|c| tangent_basis(c).0).collect();
         let rest_k = conditions
             .iter()
@@ -734,12 +741,14 @@ impl NewtonSystem {
             .collect();
         // The rest block is first factored at the first full step, after the normal steps:
         // its analysis (the larger one, two DOFs per free vertex) runs meanwhile on its own
-        // thread, beside the normal steps (sequential below the normal block's split threshold).
+        // thread, beside the normal steps. Both blocks are split at the dissection's first cut
+        // when large (sequential below the split thresholds).
         let rest = Block::new_in_background(
             vertices,
             free.iter().map(|&f| usize::from(f)).collect(),
             rest_k,
-            order,
+            dissected.as_ref(),
+            Some(REST_SPLIT_MIN_DOFS),
         );
         // The normal steps factor this block alone: split, it keeps both cores busy.
         let normal = Block::new(
@@ -762,7 +771,7 @@ impl NewtonSystem {
             normal_hessian: vec![0.0; nnz],
             coupled: None,
             coupled_current: false,
-            order: dissected.map(|d| d.order),
+            dissected,
             dofs,
         })
     }
@@ -881,11 +890,12 @@ impl NewtonSystem {
     fn factor_coupled(&mut self, mu: f64) -> Result<bool, MinimalError> {
         let vertices = self.hessian.pattern.symbolic();
         if self.coupled.is_none() {
-            self.coupled = Some(Block::new_ordered(
+            self.coupled = Some(Block::new(
                 vertices,
                 vec![0; self.dofs.len()],
                 self.dofs.clone(),
-                self.order.as_deref(),
+                self.dissected.as_ref(),
+                None,
             )?);
         }
         let op = Operator {
@@ -1036,6 +1046,17 @@ const NORMAL_SPLIT_MIN_DOFS: usize = crate::linalg::dirichlet::SPLIT_MIN_UNKNOWN
 /// Newton steps check the split factorisation on small meshes.
 #[cfg(test)]
 const NORMAL_SPLIT_MIN_DOFS: usize = 0;
+
+/// Rest (tangential) blocks of at least this many DOFs are split at the nested dissection's first
+/// cut too, their halves factored and solved on two threads beside the normal block's. With the
+/// cut the split's analysis costs little; the catenoid's Newton solve took 0.66 against 0.71 s
+/// at 50k and 3.85 against 4.0 s at 200k (3 interleaved runs, 2026-12-22). Split across a level
+/// structure with AMD halves it had been slower (2026-12-20).
+#[cfg(not(test))]
+const REST_SPLIT_MIN_DOFS: usize = crate::linalg::dirichlet::SPLIT_MIN_UNKNOWNS;
+/// As `NORMAL_SPLIT_MIN_DOFS` under test.
+#[cfg(test)]
+const REST_SPLIT_MIN_DOFS: usize = 0;
 
 /// Systems with at least this many free vertices are ordered by nested dissection, smaller ones
 /// by AMD.
@@ -1928,6 +1949,13 @@ mod tests {
             .known()
             .and_then(|r| r.symbolic.separator());
         assert!(separator.is_some_and(|s| s > 0), "separator {separator:?}");
+        // So is the rest block (REST_SPLIT_MIN_DOFS is 0 too).
+        let rest_separator = sys
+            .rest
+            .symbolic
+            .known()
+            .and_then(|r| r.symbolic.separator());
+        assert!(rest_separator.is_some_and(|s| s > 0), "{rest_separator:?}");
         if ordering == NewtonOrdering::NestedDissection {
             let cut = dissection(P1Pattern::new(&mesh).symbolic(), pos.as_slice()).unwrap();
             assert_eq!(separator, Some(sys.normal.dof_sizes(&cut)[2]));
