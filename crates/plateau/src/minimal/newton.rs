@@ -438,11 +438,11 @@ fn analyse(
 impl<T: FactorScalar> Block<T> {
     /// The block's pattern and symbolic factorisation on the vertex adjacency `vertices`,
     /// ordered by the nested dissection `dissected` of the vertices (each vertex's DOFs kept
-    /// together since its block is dense) when given, else by AMD. With `split_min`, a block of
-    /// that many DOFs or more is split into two halves factored and solved on two threads (see
-    /// `linalg::split`): at the dissection's first cut, the halves in its order; without a
-    /// dissection, or if its cut is not usable, across a level structure with each half ordered
-    /// by AMD.
+    /// together since its block is dense) when given, else by AMD. With `split_min`, the block
+    /// is split into two halves factored and solved on two threads (see `linalg::split`): at the
+    /// dissection's first cut, the halves in its order, from [`CUT_SPLIT_MIN_DOFS`] DOFs;
+    /// without a dissection, or if its cut is not usable, across a level structure with each
+    /// half ordered by AMD, from `split_min` DOFs. `None` never splits.
     fn new(
         vertices: SymbolicSparseColMatRef<'_, usize>,
         first: Vec<usize>,
@@ -502,10 +502,11 @@ impl<T: FactorScalar> Block<T> {
         })
     }
 
-    /// The split at the dissection's first cut, if there is a dissection and the block has at
-    /// least `split_min` DOFs: its DOF order and (|P₀|, |P₁|, |S|) in DOFs.
+    /// The split at the dissection's first cut, if there is a dissection, the block is to be
+    /// split at all (`split_min`), and it has at least [`CUT_SPLIT_MIN_DOFS`] DOFs: its DOF order
+    /// and (|P₀|, |P₁|, |S|) in DOFs.
     fn cut(&self, dissected: Option<&Dissection>, split_min: Option<usize>) -> Option<Cut> {
-        let d = dissected.filter(|_| split_min.is_some_and(|min| self.n_dofs >= min))?;
+        let d = dissected.filter(|_| split_min.is_some() && self.n_dofs >= CUT_SPLIT_MIN_DOFS)?;
         Some(Cut {
             fwd: dof_order(&d.order, &self.offset, &self.k),
             sizes: self.dof_sizes(d),
@@ -748,7 +749,7 @@ impl NewtonSystem {
             free.iter().map(|&f| usize::from(f)).collect(),
             rest_k,
             dissected.as_ref(),
-            Some(REST_SPLIT_MIN_DOFS),
+            Some(LEVEL_SPLIT_MIN_DOFS),
         );
         // The normal steps factor this block alone: split, it keeps both cores busy.
         let normal = Block::new(
@@ -756,7 +757,7 @@ impl NewtonSystem {
             vec![0; n],
             free.iter().map(|&f| usize::from(f)).collect(),
             dissected.as_ref(),
-            Some(NORMAL_SPLIT_MIN_DOFS),
+            Some(LEVEL_SPLIT_MIN_DOFS),
         )?;
         let nnz = pattern.nnz();
         Ok(NewtonSystem {
@@ -1033,30 +1034,35 @@ enum FullStep {
     NegativeCurvature,
 }
 
-/// Normal blocks of at least this many DOFs are split across a separator into two halves on two
-/// threads (`linalg::split`): the catenoid problem's Newton solve 10% faster at 50k and 200k
-/// vertices with a level-structure separator and AMD halves (medians of 3 interleaved runs,
-/// 2026-12-20). At the nested dissection's first cut instead (2026-12-22), the 50k normal
-/// block's analysis took 27 against 77 ms and its halves 0.12 / 0.12 against 0.16 / 0.15 GFlop;
-/// at 200k 0.10 against 0.33 s and 0.98 / 0.99 against 1.37 / 1.20 GFlop, and the solve was
-/// 4% (50k) and 7% (200k) faster (3 interleaved runs).
+/// Blocks (normal and rest) of at least this many DOFs are split at the nested dissection's first
+/// cut into two halves factored and solved on two threads (`linalg::split`), the halves in the
+/// dissection's order.
+///
+/// Measured on the catenoid problem (interleaved runs, medians):
+/// - 2026-12-20, the normal block split across a level structure with AMD halves at 20k DOFs:
+///   the Newton solve 10% faster at 50k and 200k vertices.
+/// - 2026-12-22, at the dissection's cut instead: the 50k normal block's analysis took 27
+///   against 77 ms and its halves 0.12 / 0.12 against 0.16 / 0.15 GFlop; at 200k 0.10 against
+///   0.33 s and 0.98 / 0.99 against 1.37 / 1.20 GFlop. The solve: 4% (50k) and 7% (200k) faster.
+/// - The rest block split at the cut as well (it had been slower split across a level
+///   structure): 0.66 against 0.71 s at 50k, 3.85 against 4.0 s at 200k.
+/// - This threshold lowered from 20k to 5k DOFs, the smallest blocks with a dissection
+///   ([`NESTED_DISSECTION_MIN_DOFS`]): 0.12 against 0.14 s at 10k vertices, 0.078 against
+///   0.094 s at 6.4k.
 #[cfg(not(test))]
-const NORMAL_SPLIT_MIN_DOFS: usize = crate::linalg::dirichlet::SPLIT_MIN_UNKNOWNS;
-/// The unit tests below split every normal block with a usable separator, so that their exact
-/// Newton steps check the split factorisation on small meshes.
+const CUT_SPLIT_MIN_DOFS: usize = NESTED_DISSECTION_MIN_DOFS;
+/// The unit tests below split every block with a usable separator, so that their exact Newton
+/// steps check the split factorisation on small meshes.
 #[cfg(test)]
-const NORMAL_SPLIT_MIN_DOFS: usize = 0;
+const CUT_SPLIT_MIN_DOFS: usize = 0;
 
-/// Rest (tangential) blocks of at least this many DOFs are split at the nested dissection's first
-/// cut too, their halves factored and solved on two threads beside the normal block's. With the
-/// cut the split's analysis costs little; the catenoid's Newton solve took 0.66 against 0.71 s
-/// at 50k and 3.85 against 4.0 s at 200k (3 interleaved runs, 2026-12-22). Split across a level
-/// structure with AMD halves it had been slower (2026-12-20).
+/// Blocks without a dissection (AMD-ordered: `NewtonOrdering::Amd`) of at least this many DOFs
+/// are split across a breadth-first level structure instead, each half ordered by AMD.
 #[cfg(not(test))]
-const REST_SPLIT_MIN_DOFS: usize = crate::linalg::dirichlet::SPLIT_MIN_UNKNOWNS;
-/// As `NORMAL_SPLIT_MIN_DOFS` under test.
+const LEVEL_SPLIT_MIN_DOFS: usize = crate::linalg::dirichlet::SPLIT_MIN_UNKNOWNS;
+/// As [`CUT_SPLIT_MIN_DOFS`] under test.
 #[cfg(test)]
-const REST_SPLIT_MIN_DOFS: usize = 0;
+const LEVEL_SPLIT_MIN_DOFS: usize = 0;
 
 /// Systems with at least this many free vertices are ordered by nested dissection, smaller ones
 /// by AMD.
@@ -1942,14 +1948,14 @@ mod tests {
         sys.set_frames(&mesh, &pos).unwrap();
         let mu = 0.05;
         assert!(sys.factor(mu, true, true).unwrap());
-        // The normal block is split across a separator (NORMAL_SPLIT_MIN_DOFS is 0 here).
+        // The normal block is split across a separator (the split thresholds are 0 here).
         let separator = sys
             .normal
             .symbolic
             .known()
             .and_then(|r| r.symbolic.separator());
         assert!(separator.is_some_and(|s| s > 0), "separator {separator:?}");
-        // So is the rest block (REST_SPLIT_MIN_DOFS is 0 too).
+        // So is the rest block (likewise).
         let rest_separator = sys
             .rest
             .symbolic
