@@ -13,13 +13,15 @@
 //! last factorisation preconditioning CG on the next matrix (`FactorReuse`: `reuse_step_s`, with
 //! how many steps had to factor and the CG iterations). Each step is
 //! cotangent refill + solve with 3 right-hand sides. faer runs `Par::Seq`; a reduced system of
-//! `DirichletOptions::split_min` unknowns or more (20k by default) is split across a separator
-//! into two halves on two threads. Prints one JSON object.
+//! `DirichletOptions::split_min` unknowns or more (5k by default, as in `plateau solve`) is split
+//! at the first cut of a nested dissection of the mesh into two halves on two threads. Prints one
+//! JSON object.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use plateau::geometry;
+use plateau::linalg::dirichlet::DISSECTION_SPLIT_MIN_UNKNOWNS;
 use plateau::linalg::{DirichletOptions, FactorReuse};
 use plateau::minimal::{MinimalProblem, PinkallPolthier};
 
@@ -32,21 +34,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let m = plateau::io::load(&path, None)?;
     let p = MinimalProblem::fixed_boundary(m.mesh, m.positions)?;
-    // PP_STEP_SPLIT_MIN=N splits reduced systems of N unknowns or more across a separator
-    // (`DirichletOptions::split_min`), "never" factors them whole; unset, the default.
-    let split_min = match std::env::var("PP_STEP_SPLIT_MIN") {
-        Ok(s) if s == "never" => None,
-        Ok(s) => Some(s.parse()?),
-        Err(_) => DirichletOptions::default().split_min,
-    };
     // PP_STEP_SPLIT_AT=levels splits across a breadth-first level structure with AMD halves
-    // instead of at the first cut of a nested dissection of the initial positions.
+    // instead of at the first cut of a nested dissection of the initial positions (as
+    // `plateau solve` does).
     let split_points = match std::env::var("PP_STEP_SPLIT_AT").as_deref() {
         Ok("levels") => None,
         Ok("dissection") | Err(_) => Some(p.initial.as_slice().to_vec()),
         Ok(other) => {
             return Err(format!("PP_STEP_SPLIT_AT: levels or dissection, not {other}").into())
         }
+    };
+    // PP_STEP_SPLIT_MIN=N splits reduced systems of N unknowns or more across a separator
+    // (`DirichletOptions::split_min`), "never" factors them whole; unset, the default for the
+    // separator's kind.
+    let split_min = match std::env::var("PP_STEP_SPLIT_MIN") {
+        Ok(s) if s == "never" => None,
+        Ok(s) => Some(s.parse()?),
+        Err(_) if split_points.is_some() => Some(DISSECTION_SPLIT_MIN_UNKNOWNS),
+        Err(_) => DirichletOptions::default().split_min,
     };
     let split_at = if split_points.is_some() {
         "dissection"

@@ -49,6 +49,7 @@ pub fn harmonic_p1(
     dim: usize,
 ) -> Result<HarmonicMap<VertexData<DVec3>>, HarmonicError> {
     let options = DirichletOptions {
+        split_min: Some(crate::linalg::dirichlet::DISSECTION_SPLIT_MIN_UNKNOWNS),
         split_points: Some(pos.as_slice().to_vec()),
         ..Default::default()
     };

@@ -94,8 +94,14 @@ pub struct DirichletOptions {
 }
 
 /// The default [`DirichletOptions::split_min`]: below it one factorisation on one thread is
-/// about as fast.
+/// about as fast (with a separator from a level structure, AMD halves).
 pub const SPLIT_MIN_UNKNOWNS: usize = 20_000;
+
+/// [`DirichletOptions::split_min`] for a split at a nested dissection's cut
+/// ([`DirichletOptions::split_points`]), whose analysis costs little: a Pinkall–Polthier step on
+/// the 10k-vertex benchmark cylinder took 4.1–5.3 ms split against 6.8–7.1 ms whole
+/// (2026-12-22).
+pub const DISSECTION_SPLIT_MIN_UNKNOWNS: usize = 5_000;
 
 impl Default for DirichletOptions {
     fn default() -> Self {

@@ -1054,7 +1054,7 @@ const CUT_SPLIT_MIN_DOFS: usize = NESTED_DISSECTION_MIN_DOFS;
 /// The unit tests below split every block with a usable separator, so that their exact Newton
 /// steps check the split factorisation on small meshes.
 #[cfg(test)]
-const CUT_SPLIT_MIN_DOFS: usize = 0;
+const CUT_SPLIT_MIN_DOFS: usize = 1;
 
 /// Blocks without a dissection (AMD-ordered: `NewtonOrdering::Amd`) of at least this many DOFs
 /// are split across a breadth-first level structure instead, each half ordered by AMD.

@@ -690,6 +690,7 @@ impl<'a> Run<'a> {
         let mesh = self.mesh.clone();
         // Split large systems at a nested dissection of the surface the phase starts from.
         let options = crate::linalg::DirichletOptions {
+            split_min: Some(crate::linalg::dirichlet::DISSECTION_SPLIT_MIN_UNKNOWNS),
             split_points: Some(self.m.as_slice().to_vec()),
             ..Default::default()
         };
