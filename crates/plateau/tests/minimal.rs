@@ -786,7 +786,10 @@ fn newton_crawling_onto_a_collapsing_boundary_triangle_opens_it_without_waiting(
 fn flipping_after_convergence_reaches_a_lower_critical_point_on_a_more_delaunay_mesh() {
     // The helicoid example on a 39 × 4 grid converges on a connectivity with edges that are not
     // Delaunay (opposite angles above π). With `delaunay_at_convergence` the level flips them and
-    // solves on: another critical point of the area, lower, on a mesh closer to Delaunay.
+    // solves on: another critical point of the area, lower, on a mesh closer to Delaunay. (Which
+    // critical points the two runs reach depends on the path of flips: 9.254647 with 5 such
+    // edges against 9.254233 with 2 before Newton's second-order correction of full steps,
+    // 9.254813 with 9 against 9.254782 with none after it.)
     let (problem, s) = helicoid_example_on_grid(39, 4);
     let p = minimal_problem(&s);
     let plain = solver_settings(&problem);
@@ -808,7 +811,7 @@ fn flipping_after_convergence_reaches_a_lower_critical_point_on_a_more_delaunay_
     );
     assert!(bad(&b) < bad(&a), "{} vs {}", bad(&b), bad(&a));
     assert!(
-        b.final_area < a.final_area - 1e-5 * a.final_area,
+        b.final_area < a.final_area - 1e-6 * a.final_area,
         "{} vs {}",
         b.final_area,
         a.final_area

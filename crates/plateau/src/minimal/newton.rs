@@ -1209,7 +1209,12 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
                 }
             }
         };
-        let Some((trial, t)) = line_search(run, mesh, &g, &delta) else {
+        let normal_chord = |x: &Positions| sys.normal_step(&geometry::area_gradient(mesh, x));
+        let correct: Option<Correction<'_>> = match stage {
+            Stage::Full => Some(&normal_chord),
+            Stage::Normal => None,
+        };
+        let Some((trial, t)) = line_search(run, mesh, &g, &delta, correct)? else {
             stop = Some(StopReason::LineSearchFailed);
             break Ok(NewtonEnd::Done(stop));
         };
@@ -1326,15 +1331,30 @@ fn chord_corrections(
 /// Chord corrections after a full step, at most (see [`chord_corrections`]).
 const MAX_CORRECTIONS: usize = 6;
 
+/// A correction of a trial surface, for [`line_search`].
+type Correction<'a> = &'a dyn Fn(&Positions) -> Result<VertexData<DVec3>, MinimalError>;
+
 /// Backtracking from the full step δ: the first t = 1, ½, ¼, … whose surface has no degenerate
 /// face and satisfies the Armijo condition on the area (or, where the predicted decrease is below
 /// round-off, lowers the free gradient norm). `None` after 40 halvings.
+///
+/// With `correct`, a full step t = 1 that fails the Armijo test gets one *second-order
+/// correction* first (the remedy for the Maratos effect of constrained optimisation): the
+/// correction δ_c = `correct`(x + δ) of the displaced surface, and x + δ + δ_c is accepted if
+/// the area change of δ + δ_c passes the Armijo test of δ. For Newton's full steps δ_c is the
+/// chord normal step $-N K_{nn}^{-1}N^\top\nabla\operatorname{area}(x + \delta)$: a long
+/// tangential step leaves the vertices off the curved surface by about κ|δ|²/2, which raises
+/// the area by the square of that and hides the step's decrease. On the 200k-vertex catenoid
+/// the first full step slides the vertices by 0.37 of an edge; its t = 1 raised the area by
+/// 1.3e-9 against a predicted decrease of 1.9e-8, so t = ½ was taken and one more full step
+/// was needed.
 fn line_search(
     run: &Run<'_>,
     mesh: &SurfaceMesh,
     g: &VertexData<DVec3>,
     delta: &VertexData<DVec3>,
-) -> Option<(Positions, f64)> {
+    correct: Option<Correction<'_>>,
+) -> Result<Option<(Positions, f64)>, MinimalError> {
     let slope: f64 = g
         .as_slice()
         .iter()
@@ -1362,12 +1382,33 @@ fn line_search(
                 free_gradient_norm(&run.problem.conditions, &gt) < run.gradient_norm
             };
             if good {
-                return Some((trial, t));
+                return Ok(Some((trial, t)));
+            }
+            if let (Some(correct), true, true) = (correct, resolvable, t == 1.0) {
+                let dc = correct(&trial)?;
+                let total: VertexData<DVec3> = delta
+                    .as_slice()
+                    .iter()
+                    .zip(dc.as_slice())
+                    .map(|(d, c)| *d + *c)
+                    .collect();
+                let corrected: Positions = trial
+                    .as_slice()
+                    .iter()
+                    .zip(dc.as_slice())
+                    .map(|(x, c)| *x + *c)
+                    .collect();
+                if geometry::degenerate_faces(mesh, &corrected, run.settings.degenerate_tolerance)
+                    .is_empty()
+                    && area_change(mesh, &run.m, &total, 1.0) <= 1e-4 * slope
+                {
+                    return Ok(Some((corrected, 1.0)));
+                }
             }
         }
         t *= 0.5;
     }
-    None
+    Ok(None)
 }
 
 /// $\operatorname{area}(x + t\delta) - \operatorname{area}(x)$ summed over triangles, each term
@@ -2075,6 +2116,56 @@ mod tests {
         }
         let far = h.block(crate::mesh::VertexId(0), crate::mesh::VertexId(24));
         assert!(far.is_none());
+    }
+
+    #[test]
+    fn a_failed_full_step_is_corrected_before_it_is_shortened() {
+        // The mechanism of the second-order correction in `line_search`, with synthetic
+        // corrections: steepest descent on a bumpy grid, long enough that t = 1 raises the area
+        // and t = 1/2 is the first step that passes the Armijo test.
+        let (mesh, pos) = test_util::grid(5, 4, 0.2, 0.35, 7);
+        let problem = MinimalProblem::fixed_boundary(mesh.clone(), pos).unwrap();
+        let settings = MinimalSettings::default();
+        let run = Run::start(&problem, &settings).unwrap();
+        let descent = |c: f64| -> VertexData<DVec3> {
+            run.gradient
+                .as_slice()
+                .iter()
+                .zip(&problem.conditions)
+                .map(|(g, cond)| match cond {
+                    Condition::Free => -c * *g,
+                    _ => DVec3::ZERO,
+                })
+                .collect()
+        };
+        let t_of = |delta: &VertexData<DVec3>| line_search(&run, &mesh, &run.gradient, delta, None);
+        let mut c = 1.0;
+        while t_of(&descent(c)).unwrap().unwrap().1 == 1.0 {
+            c *= 2.0;
+            assert!(c < 1e6, "no overshooting step");
+        }
+        let delta = descent(c);
+        let (plain, t) = t_of(&delta).unwrap().unwrap();
+        assert_eq!(t, 0.5, "c = {c}");
+        // A correction that takes the step back by half is accepted at t = 1: the same surface.
+        let halve = |_: &Positions| -> Result<VertexData<DVec3>, MinimalError> {
+            Ok(delta.as_slice().iter().map(|d| -0.5 * *d).collect())
+        };
+        let (corrected, t) = line_search(&run, &mesh, &run.gradient, &delta, Some(&halve))
+            .unwrap()
+            .unwrap();
+        assert_eq!(t, 1.0);
+        for (a, b) in corrected.as_slice().iter().zip(plain.as_slice()) {
+            assert!((*a - *b).length() < 1e-15, "{a} vs {b}");
+        }
+        // One that makes it worse is dropped, and the step backtracks as without it.
+        let double =
+            |_: &Positions| -> Result<VertexData<DVec3>, MinimalError> { Ok(delta.clone()) };
+        let (worse, t) = line_search(&run, &mesh, &run.gradient, &delta, Some(&double))
+            .unwrap()
+            .unwrap();
+        assert_eq!(t, 0.5);
+        assert_eq!(worse.as_slice(), plain.as_slice());
     }
 
     #[test]
