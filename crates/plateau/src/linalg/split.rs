@@ -913,6 +913,21 @@ mod tests {
         SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx)
     }
 
+    /// The values of the graph Laplacian of the lower-triangle `pattern` (with its diagonal) plus
+    /// 0.1 I, symmetric positive definite, in the pattern's order.
+    fn shifted_laplacian(pattern: &SymbolicSparseColMat<usize>) -> Vec<f64> {
+        let (ptr, _) = symmetric_adjacency(pattern.as_ref());
+        (0..pattern.ncols())
+            .flat_map(|j| {
+                let degree = (ptr[j + 1] - ptr[j]) as f64;
+                pattern
+                    .row_idx_of_col_raw(j)
+                    .iter()
+                    .map(move |&i| if i == j { degree + 0.1 } else { -1.0 })
+            })
+            .collect()
+    }
+
     /// An nx × ny grid graph with one diagonal per square (a triangulated grid).
     fn grid(nx: usize, ny: usize) -> (usize, Vec<(usize, usize)>) {
         let id = |i: usize, j: usize| j * nx + i;
@@ -950,7 +965,6 @@ mod tests {
         let (nx, ny) = (40, 30);
         let (n, edges) = grid(nx, ny);
         let pattern = lower_pattern(n, &edges);
-        let (ptr, _) = symmetric_adjacency(pattern.as_ref());
         let points: Vec<glam::DVec3> = (0..n)
             .map(|v| glam::DVec3::new((v % nx) as f64, (v / nx) as f64, 0.0))
             .collect();
@@ -962,18 +976,7 @@ mod tests {
             .unwrap()
             .expect("a usable cut");
         assert_eq!(r.symbolic.separator(), Some(ny));
-        let values: Vec<f64> = (0..n)
-            .flat_map(|j| {
-                let ptr = &ptr;
-                pattern.row_idx_of_col_raw(j).iter().map(move |&i| {
-                    if i == j {
-                        (ptr[j + 1] - ptr[j]) as f64 + 0.1
-                    } else {
-                        -1.0
-                    }
-                })
-            })
-            .collect();
+        let values = shifted_laplacian(&pattern);
         let k = r.entries_to_new(&values);
         let a = SparseColMatRef::new(r.pattern.as_ref(), &k);
         let dense = a.to_dense();
@@ -1040,19 +1043,7 @@ mod tests {
         // The graph Laplacian of a 60 × 20 grid plus 0.1 I: symmetric positive definite.
         let (n, edges) = grid(60, 20);
         let pattern = lower_pattern(n, &edges);
-        let (ptr, _) = symmetric_adjacency(pattern.as_ref());
-        let values: Vec<f64> = (0..n)
-            .flat_map(|j| {
-                let ptr = &ptr;
-                pattern.row_idx_of_col_raw(j).iter().map(move |&i| {
-                    if i == j {
-                        (ptr[j + 1] - ptr[j]) as f64 + 0.1
-                    } else {
-                        -1.0
-                    }
-                })
-            })
-            .collect();
+        let values = shifted_laplacian(&pattern);
         let r = Analysis::renumber(pattern.as_ref(), &CholeskyOptions::default(), Some(0)).unwrap();
         assert!(r.symbolic.separator().is_some());
         let k = r.entries_to_new(&values);

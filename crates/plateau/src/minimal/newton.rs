@@ -513,6 +513,12 @@ impl<T: FactorScalar> Block<T> {
         })
     }
 
+    /// The separator's size if the block is split (and its analysis is done).
+    #[cfg(test)]
+    fn separator(&self) -> Option<usize> {
+        self.symbolic.known().and_then(|r| r.symbolic.separator())
+    }
+
     /// The block's DOFs in each part of the dissection's first cut: (P₀, P₁, S).
     fn dof_sizes(&self, d: &Dissection) -> [usize; 3] {
         let [a, b, _] = d.top;
@@ -1303,12 +1309,7 @@ fn chord_corrections(
         } else {
             sys.normal_step(&g)?
         };
-        let next: Positions = x
-            .as_slice()
-            .iter()
-            .zip(delta.as_slice())
-            .map(|(x, d)| *x + *d)
-            .collect();
+        let next = displaced(&x, &delta, 1.0);
         let mut gain = f64::INFINITY;
         if geometry::degenerate_faces(mesh, &next, run.settings.degenerate_tolerance).is_empty()
             && area_change(mesh, &x, &delta, 1.0)
@@ -1330,6 +1331,15 @@ fn chord_corrections(
 
 /// Chord corrections after a full step, at most (see [`chord_corrections`]).
 const MAX_CORRECTIONS: usize = 6;
+
+/// The surface $x + t\,\delta$.
+fn displaced(x: &Positions, delta: &VertexData<DVec3>, t: f64) -> Positions {
+    x.as_slice()
+        .iter()
+        .zip(delta.as_slice())
+        .map(|(x, d)| *x + t * *d)
+        .collect()
+}
 
 /// A correction of a trial surface, for [`line_search`].
 type Correction<'a> = &'a dyn Fn(&Positions) -> Result<VertexData<DVec3>, MinimalError>;
@@ -1367,13 +1377,7 @@ fn line_search(
     let resolvable = -slope > 1e3 * f64::EPSILON * area_change_scale(mesh, &run.m, delta);
     let mut t = 1.0;
     for _ in 0..40 {
-        let trial: Positions = run
-            .m
-            .as_slice()
-            .iter()
-            .zip(delta.as_slice())
-            .map(|(x, d)| *x + t * *d)
-            .collect();
+        let trial = displaced(&run.m, delta, t);
         if geometry::degenerate_faces(mesh, &trial, run.settings.degenerate_tolerance).is_empty() {
             let good = if resolvable {
                 area_change(mesh, &run.m, delta, t) <= 1e-4 * t * slope // Armijo
@@ -1392,12 +1396,7 @@ fn line_search(
                     .zip(dc.as_slice())
                     .map(|(d, c)| *d + *c)
                     .collect();
-                let corrected: Positions = trial
-                    .as_slice()
-                    .iter()
-                    .zip(dc.as_slice())
-                    .map(|(x, c)| *x + *c)
-                    .collect();
+                let corrected = displaced(&trial, &dc, 1.0);
                 if geometry::degenerate_faces(mesh, &corrected, run.settings.degenerate_tolerance)
                     .is_empty()
                     && area_change(mesh, &run.m, &total, 1.0) <= 1e-4 * slope
@@ -1989,19 +1988,11 @@ mod tests {
         sys.set_frames(&mesh, &pos).unwrap();
         let mu = 0.05;
         assert!(sys.factor(mu, true, true).unwrap());
-        // The normal block is split across a separator (the split thresholds are 0 here).
-        let separator = sys
-            .normal
-            .symbolic
-            .known()
-            .and_then(|r| r.symbolic.separator());
+        // The normal block is split across a separator (the split thresholds are minimal here),
+        // and so is the rest block.
+        let separator = sys.normal.separator();
         assert!(separator.is_some_and(|s| s > 0), "separator {separator:?}");
-        // So is the rest block (likewise).
-        let rest_separator = sys
-            .rest
-            .symbolic
-            .known()
-            .and_then(|r| r.symbolic.separator());
+        let rest_separator = sys.rest.separator();
         assert!(rest_separator.is_some_and(|s| s > 0), "{rest_separator:?}");
         if ordering == NewtonOrdering::NestedDissection {
             let cut = dissection(P1Pattern::new(&mesh).symbolic(), pos.as_slice()).unwrap();
