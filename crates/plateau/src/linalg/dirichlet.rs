@@ -265,27 +265,8 @@ fn dissected_split(
     ) else {
         return Ok(None);
     };
-    let d = dissection(pattern, points)?;
-    // Unknowns of vertex v: offset[v] .. offset[v] + k[v], in vertex order.
-    let mut offset = Vec::with_capacity(k.len());
-    let mut next = 0;
-    for &kv in k {
-        offset.push(next);
-        next += usize::from(kv);
-    }
-    let unknowns = |vs: &[usize]| -> Vec<usize> {
-        vs.iter()
-            .flat_map(|&v| offset[v]..offset[v] + usize::from(k[v]))
-            .collect()
-    };
-    let [a, b, _] = d.top;
-    let parts = [
-        unknowns(&d.order[..a]),
-        unknowns(&d.order[a..a + b]),
-        unknowns(&d.order[a + b..]),
-    ];
-    let sizes = [parts[0].len(), parts[1].len(), parts[2].len()];
-    renumber_dissected(natural, parts.concat(), sizes)
+    let (fwd, sizes) = dissection(pattern, points)?.unknowns(|v| usize::from(k[v]));
+    renumber_dissected(natural, fwd, sizes)
 }
 
 impl DirichletSolver {

@@ -101,8 +101,35 @@ pub struct Dissection {
     pub top: [usize; 3],
 }
 
+impl Dissection {
+    /// The dissection carried over to unknowns, with `k(v)` unknowns at vertex v numbered
+    /// consecutively in vertex order (vertex v's from the sum of k over the vertices before
+    /// it): the order of the unknowns that follows `order`, each vertex's kept together, and
+    /// (|P₀|, |P₁|, |S|) of the first cut counted in unknowns.
+    pub fn unknowns(&self, k: impl Fn(usize) -> usize) -> (Vec<usize>, [usize; 3]) {
+        let n = self.order.len();
+        let mut offset = Vec::with_capacity(n);
+        let mut next = 0;
+        for v in 0..n {
+            offset.push(next);
+            next += k(v);
+        }
+        let mut fwd = Vec::with_capacity(next);
+        let mut sizes = [0; 3];
+        let [a, b, _] = self.top;
+        for (i, &v) in self.order.iter().enumerate() {
+            fwd.extend(offset[v]..offset[v] + k(v));
+            sizes[usize::from(i >= a) + usize::from(i >= a + b)] += k(v);
+        }
+        (fwd, sizes)
+    }
+}
+
 /// [`nested_dissection`] with the sizes of the first cut, which make it one level of a split
 /// factorisation (`linalg::split`).
+///
+/// # Errors
+/// As [`nested_dissection`].
 pub fn dissection(
     pattern: SymbolicSparseColMatRef<'_, usize>,
     points: &[DVec3],

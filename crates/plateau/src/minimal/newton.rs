@@ -507,27 +507,14 @@ impl<T: FactorScalar> Block<T> {
     /// and (|P₀|, |P₁|, |S|) in DOFs.
     fn cut(&self, dissected: Option<&Dissection>, split_min: Option<usize>) -> Option<Cut> {
         let d = dissected.filter(|_| split_min.is_some() && self.n_dofs >= CUT_SPLIT_MIN_DOFS)?;
-        Some(Cut {
-            fwd: dof_order(&d.order, &self.offset, &self.k),
-            sizes: self.dof_sizes(d),
-        })
+        let (fwd, sizes) = d.unknowns(|v| self.k[v]);
+        Some(Cut { fwd, sizes })
     }
 
     /// The separator's size if the block is split (and its analysis is done).
     #[cfg(test)]
     fn separator(&self) -> Option<usize> {
         self.symbolic.known().and_then(|r| r.symbolic.separator())
-    }
-
-    /// The block's DOFs in each part of the dissection's first cut: (P₀, P₁, S).
-    fn dof_sizes(&self, d: &Dissection) -> [usize; 3] {
-        let [a, b, _] = d.top;
-        let count = |vs: &[usize]| vs.iter().map(|&v| self.k[v]).sum::<usize>();
-        [
-            count(&d.order[..a]),
-            count(&d.order[a..a + b]),
-            count(&d.order[a + b..]),
-        ]
     }
 
     /// The block's numbering and pattern, not yet analysed.
@@ -1996,7 +1983,7 @@ mod tests {
         assert!(rest_separator.is_some_and(|s| s > 0), "{rest_separator:?}");
         if ordering == NewtonOrdering::NestedDissection {
             let cut = dissection(P1Pattern::new(&mesh).symbolic(), pos.as_slice()).unwrap();
-            assert_eq!(separator, Some(sys.normal.dof_sizes(&cut)[2]));
+            assert_eq!(separator, Some(cut.unknowns(|v| sys.normal.k[v]).1[2]));
         }
         let g = geometry::area_gradient(&mesh, &pos);
         let FullStep::Direction {
