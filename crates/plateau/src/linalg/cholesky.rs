@@ -386,6 +386,16 @@ impl Renumbered {
 }
 
 impl<A> Renumbered<A> {
+    /// The same renumbering with the analysis mapped by `f`.
+    pub(crate) fn map<B>(self, f: impl FnOnce(A) -> B) -> Renumbered<B> {
+        Renumbered {
+            symbolic: f(self.symbolic),
+            pattern: self.pattern,
+            dest: self.dest,
+            new_of: self.new_of,
+        }
+    }
+
     /// Renumbers the lower-triangle `pattern` by `fwd` (`fwd[i]` = old index of new row `i`,
     /// checked) and analyses the result with `analyse`.
     ///

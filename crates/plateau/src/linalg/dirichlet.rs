@@ -244,8 +244,8 @@ fn truncate(v: DVec3, dim: usize) -> DVec3 {
     )
 }
 
-/// The reduced system (`natural`: `k[v]` consecutive unknowns per vertex v) split at
-/// the first cut of a nested dissection of `pattern`'s vertex graph by
+/// The reduced system (`natural`: `k[v]` consecutive unknowns from `offset[v]` at vertex v)
+/// split at the first cut of a nested dissection of `pattern`'s vertex graph by
 /// [`DirichletOptions::split_points`], if the options ask for a split of its size, give the
 /// points, and the cut is usable; `None` otherwise.
 ///
@@ -255,6 +255,7 @@ fn truncate(v: DVec3, dim: usize) -> DVec3 {
 fn dissected_split(
     pattern: SymbolicSparseColMatRef<'_, usize>,
     natural: SymbolicSparseColMatRef<'_, usize>,
+    offset: &[usize],
     k: &[u8],
     options: &DirichletOptions,
 ) -> Result<Option<Renumbered<Analysis>>, SolveError> {
@@ -265,7 +266,8 @@ fn dissected_split(
     ) else {
         return Ok(None);
     };
-    let (fwd, sizes) = dissection(pattern, points)?.unknowns(|v| usize::from(k[v]));
+    let k: Vec<usize> = k.iter().map(|&kv| usize::from(kv)).collect();
+    let (fwd, sizes) = dissection(pattern, points)?.unknowns(offset, &k);
     renumber_dissected(natural, fwd, sizes)
 }
 
@@ -435,7 +437,7 @@ impl DirichletSolver {
         // to its row of K.
         let natural = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
         let (k_pattern, dof_at, symbolic) = if m > 0 {
-            let r = match dissected_split(pattern, natural.as_ref(), &k, options)? {
+            let r = match dissected_split(pattern, natural.as_ref(), &offset, &k, options)? {
                 Some(r) => r,
                 None => Analysis::renumber(natural.as_ref(), &options.cholesky, options.split_min)?,
             };

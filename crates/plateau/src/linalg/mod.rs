@@ -41,6 +41,15 @@ pub use ldlt::{Inertia, Ldlt};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{MatMut, MatRef};
 
+/// The order of the unknowns that follows the vertex order `order` when vertex v holds `k[v]`
+/// consecutive unknowns from `offset[v]`, each vertex's kept together (its blocks are dense).
+pub(crate) fn dof_order(order: &[usize], offset: &[usize], k: &[usize]) -> Vec<usize> {
+    order
+        .iter()
+        .flat_map(|&v| offset[v]..offset[v] + k[v])
+        .collect()
+}
+
 /// The dimension n of an n×n matrix, or [`SolveError::DimensionMismatch`] naming its columns.
 pub(crate) fn square(nrows: usize, ncols: usize) -> Result<usize, SolveError> {
     if ncols == nrows {

@@ -102,26 +102,19 @@ pub struct Dissection {
 }
 
 impl Dissection {
-    /// The dissection carried over to unknowns, with `k(v)` unknowns at vertex v numbered
-    /// consecutively in vertex order (vertex v's from the sum of k over the vertices before
-    /// it): the order of the unknowns that follows `order`, each vertex's kept together, and
-    /// (|P₀|, |P₁|, |S|) of the first cut counted in unknowns.
-    pub fn unknowns(&self, k: impl Fn(usize) -> usize) -> (Vec<usize>, [usize; 3]) {
-        let n = self.order.len();
-        let mut offset = Vec::with_capacity(n);
-        let mut next = 0;
-        for v in 0..n {
-            offset.push(next);
-            next += k(v);
-        }
-        let mut fwd = Vec::with_capacity(next);
-        let mut sizes = [0; 3];
+    /// The dissection carried over to unknowns, vertex v holding `k[v]` consecutive unknowns
+    /// from `offset[v]`: the order of the unknowns that follows `order`, each vertex's kept
+    /// together ([`dof_order`](super::dof_order)), and (|P₀|, |P₁|, |S|) of the first cut
+    /// counted in unknowns.
+    pub(crate) fn unknowns(&self, offset: &[usize], k: &[usize]) -> (Vec<usize>, [usize; 3]) {
         let [a, b, _] = self.top;
-        for (i, &v) in self.order.iter().enumerate() {
-            fwd.extend(offset[v]..offset[v] + k(v));
-            sizes[usize::from(i >= a) + usize::from(i >= a + b)] += k(v);
-        }
-        (fwd, sizes)
+        let count = |vs: &[usize]| vs.iter().map(|&v| k[v]).sum::<usize>();
+        let sizes = [
+            count(&self.order[..a]),
+            count(&self.order[a..a + b]),
+            count(&self.order[a + b..]),
+        ];
+        (super::dof_order(&self.order, offset, k), sizes)
     }
 }
 

@@ -24,10 +24,12 @@
 //! ([`Analysis::renumber`], each half then ordered by approximate minimum degree): breadth-first
 //! levels from a pseudo-peripheral vertex, the vertices of one level that touch the next, the
 //! level chosen to balance the halves, and chosen once more if the halves' factorisation work
-//! (the flops of their symbolic factors) differs by more than 5%. On the surface meshes of this crate it is a curve
-//! across the mesh: 312 of the 98,592 unknowns of the Pinkall–Polthier benchmark cylinder. The result equals the unsplit factorisation's up to rounding, and
-//! depends only on the matrix, never on the number of threads: on one thread the halves run one
-//! after the other.
+//! (the flops of their symbolic factors) differs by more than 5%. On the surface meshes of this
+//! crate it is a curve across the mesh: 312 of the 98,592 unknowns of the Pinkall–Polthier
+//! benchmark cylinder by levels, 220 of the 49,280 of the 50k catenoid's normal block at the
+//! dissection's cut. The result equals the unsplit factorisation's up to rounding, and depends
+//! only on the matrix, never on the number of threads: on one thread the halves run one after
+//! the other.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -106,21 +108,10 @@ impl Analysis {
                     },
                     None => first,
                 };
-                return Ok(Renumbered {
-                    symbolic: Analysis::Split(best.symbolic),
-                    pattern: best.pattern,
-                    dest: best.dest,
-                    new_of: best.new_of,
-                });
+                return Ok(best.map(Analysis::Split));
             }
         }
-        let r = Renumbered::new(pattern, options)?;
-        Ok(Renumbered {
-            symbolic: Analysis::Whole(r.symbolic),
-            pattern: r.pattern,
-            dest: r.dest,
-            new_of: r.new_of,
-        })
+        Ok(Renumbered::new(pattern, options)?.map(Analysis::Whole))
     }
 
     /// The separator's size, if split.
@@ -187,16 +178,22 @@ pub(crate) fn renumber_dissected(
     if crosses {
         return Ok(None);
     }
+    Ok(split_at(pattern, fwd, sizes)?.map(|r| r.map(Analysis::Split)))
+}
+
+/// `pattern` renumbered by the split order `fwd` (numbering $P_0$, $P_1$, $S$ of `sizes`) and
+/// analysed split, if both halves come out supernodal (the trailing blocks are read from
+/// supernodes, which the analysis forces).
+fn split_at(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    fwd: Vec<usize>,
+    sizes: [usize; 3],
+) -> Result<Option<Renumbered<Arc<SplitAnalysis>>>, SolveError> {
     let r = Renumbered::with_order(pattern, fwd, |p| {
         Ok(Arc::new(SplitAnalysis::new(p, sizes)?))
     })?;
     let supernodal = r.symbolic.halves.iter().all(|h| h.symbolic.is_supernodal());
-    Ok(supernodal.then_some(Renumbered {
-        symbolic: Analysis::Split(r.symbolic),
-        pattern: r.pattern,
-        dest: r.dest,
-        new_of: r.new_of,
-    }))
+    Ok(supernodal.then_some(r))
 }
 
 /// Halves whose estimated factorisation work differs by more than this ratio are rebalanced once
@@ -216,16 +213,10 @@ fn split_with(
     levels: &Levels,
     weights: [f64; 2],
 ) -> Result<Option<Renumbered<Arc<SplitAnalysis>>>, SolveError> {
-    let Some(plan) = split_order(pattern, levels, weights)? else {
-        return Ok(None);
-    };
-    let sizes = plan.sizes;
-    let r = Renumbered::with_order(pattern, plan.fwd, |p| {
-        Ok(Arc::new(SplitAnalysis::new(p, sizes)?))
-    })?;
-    // The trailing blocks are read from supernodes, which the analysis forces.
-    let supernodal = r.symbolic.halves.iter().all(|h| h.symbolic.is_supernodal());
-    Ok(supernodal.then_some(r))
+    match split_order(pattern, levels, weights)? {
+        Some(plan) => split_at(pattern, plan.fwd, plan.sizes),
+        None => Ok(None),
+    }
 }
 
 /// Weights that move the separator towards balanced work when the halves' estimated work

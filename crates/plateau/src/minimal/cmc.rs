@@ -65,7 +65,7 @@
 use super::descent::{
     area_change, descend, dot, project_admissible, Conditions, Descent, Manifold, Sink,
 };
-use super::newton::{dof_order, dof_pattern, skew};
+use super::newton::{dof_pattern, skew};
 use super::pinkall_polthier::{
     area_increase, check_degenerate, max_displacement, project, AreaIncrease, LevelRecord, Phase,
 };
@@ -75,6 +75,7 @@ use super::{IterationRecord, MinimalError, MinimalProblem, MinimalResult, Minima
 use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
 use crate::linalg::cholesky::Renumbered;
+use crate::linalg::dof_order;
 use crate::linalg::{CholeskyOptions, Condition, Ldlt, SolveError, SymmetricOrdering};
 use crate::mesh::{SurfaceMesh, VertexData, VertexId};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};

@@ -27,7 +27,7 @@
 //! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
 //! dissection of the vertex graph on large blocks) is computed once per connectivity; the
 //! tangential block's, the larger, runs on a second thread during the normal steps. A block of
-//! 20k DOFs or more is split into two halves factored and solved on two threads
+//! 5k DOFs or more is split into two halves factored and solved on two threads
 //! (`linalg::split`), so that the normal steps use both cores too and the full steps balance the
 //! two blocks' work over them; the separator is the nested dissection's first cut, and the
 //! halves keep its order.
@@ -401,15 +401,6 @@ pub(crate) fn dof_pattern(
     (offset, pattern)
 }
 
-/// The DOF order of [`dof_pattern`]'s numbering that follows the vertex order `order`, each
-/// vertex's DOFs kept together (its blocks are dense).
-pub(crate) fn dof_order(order: &[usize], offset: &[usize], k: &[usize]) -> Vec<usize> {
-    order
-        .iter()
-        .flat_map(|&v| offset[v]..offset[v] + k[v])
-        .collect()
-}
-
 /// A block's split at the first cut of a nested dissection: the DOF order (`fwd[i]` = DOF of
 /// row i) and (|P₀|, |P₁|, |S|).
 #[derive(Clone, Debug)]
@@ -451,8 +442,7 @@ impl<T: FactorScalar> Block<T> {
         split_min: Option<usize>,
     ) -> Result<Self, MinimalError> {
         let mut block = Self::layout(vertices, first, k);
-        if let Some(options) = block.analysis_options(dissected) {
-            let cut = block.cut(dissected, split_min);
+        if let Some((options, cut)) = block.plan(dissected, split_min) {
             let analysis = analyse((*block.pattern).as_ref(), &options, cut, split_min)?;
             block.symbolic = Analysis::ready(Some(analysis));
         }
@@ -470,8 +460,7 @@ impl<T: FactorScalar> Block<T> {
         split_min: Option<usize>,
     ) -> Self {
         let mut block = Self::layout(vertices, first, k);
-        if let Some(options) = block.analysis_options(dissected) {
-            let cut = block.cut(dissected, split_min);
+        if let Some((options, cut)) = block.plan(dissected, split_min) {
             let (pattern, on_thread, cut_on_thread) =
                 (Arc::clone(&block.pattern), options.clone(), cut.clone());
             let run = move || analyse((*pattern).as_ref(), &on_thread, cut_on_thread, split_min);
@@ -489,26 +478,35 @@ impl<T: FactorScalar> Block<T> {
         block
     }
 
-    /// The analysis options for the ordering of `dissected` (AMD if `None`; see
-    /// [`Block::new`]); `None` for a block without DOFs.
-    fn analysis_options(&self, dissected: Option<&Dissection>) -> Option<CholeskyOptions> {
-        let ordering = match dissected {
-            Some(d) => SymmetricOrdering::Custom(dof_order(&d.order, &self.offset, &self.k)),
-            _ => SymmetricOrdering::Amd,
+    /// The analysis options for the ordering of `dissected` (AMD if `None`; see [`Block::new`])
+    /// and, if the block is to be split at all (`split_min`) and has at least
+    /// [`CUT_SPLIT_MIN_DOFS`] DOFs, the split at the dissection's first cut: one DOF order for
+    /// both. `None` for a block without DOFs.
+    fn plan(
+        &self,
+        dissected: Option<&Dissection>,
+        split_min: Option<usize>,
+    ) -> Option<(CholeskyOptions, Option<Cut>)> {
+        if self.n_dofs == 0 {
+            return None;
+        }
+        let (ordering, cut) = match dissected {
+            Some(d) => {
+                let (fwd, sizes) = d.unknowns(&self.offset, &self.k);
+                let split = split_min.is_some() && self.n_dofs >= CUT_SPLIT_MIN_DOFS;
+                let cut = split.then(|| Cut {
+                    fwd: fwd.clone(),
+                    sizes,
+                });
+                (SymmetricOrdering::Custom(fwd), cut)
+            }
+            None => (SymmetricOrdering::Amd, None),
         };
-        (self.n_dofs > 0).then(|| CholeskyOptions {
+        let options = CholeskyOptions {
             ordering,
             ..CholeskyOptions::default()
-        })
-    }
-
-    /// The split at the dissection's first cut, if there is a dissection, the block is to be
-    /// split at all (`split_min`), and it has at least [`CUT_SPLIT_MIN_DOFS`] DOFs: its DOF order
-    /// and (|P₀|, |P₁|, |S|) in DOFs.
-    fn cut(&self, dissected: Option<&Dissection>, split_min: Option<usize>) -> Option<Cut> {
-        let d = dissected.filter(|_| split_min.is_some() && self.n_dofs >= CUT_SPLIT_MIN_DOFS)?;
-        let (fwd, sizes) = d.unknowns(|v| self.k[v]);
-        Some(Cut { fwd, sizes })
+        };
+        Some((options, cut))
     }
 
     /// The separator's size if the block is split (and its analysis is done).
@@ -1983,7 +1981,8 @@ mod tests {
         assert!(rest_separator.is_some_and(|s| s > 0), "{rest_separator:?}");
         if ordering == NewtonOrdering::NestedDissection {
             let cut = dissection(P1Pattern::new(&mesh).symbolic(), pos.as_slice()).unwrap();
-            assert_eq!(separator, Some(cut.unknowns(|v| sys.normal.k[v]).1[2]));
+            let (_, sizes) = cut.unknowns(&sys.normal.offset, &sys.normal.k);
+            assert_eq!(separator, Some(sizes[2]));
         }
         let g = geometry::area_gradient(&mesh, &pos);
         let FullStep::Direction {
