@@ -463,7 +463,21 @@ impl<T: FactorScalar> Block<T> {
         if let Some((options, cut)) = block.plan(dissected, split_min) {
             let (pattern, on_thread, cut_on_thread) =
                 (Arc::clone(&block.pattern), options.clone(), cut.clone());
-            let run = move || analyse((*pattern).as_ref(), &on_thread, cut_on_thread, split_min);
+            // The split analysis runs its halves under `rayon::join`. On this thread it gets a
+            // one-thread pool of its own: in the global pool it would wait for a worker, and the
+            // workers may be the ones waiting for this thread (`Analysis::get` inside the
+            // `rayon::join` of `NewtonSystem::factor`), a deadlock with `RAYON_NUM_THREADS=1` or
+            // with concurrent solves. Without a pool it analyses the block whole, which needs no
+            // other thread.
+            let run = move || {
+                let pattern = (*pattern).as_ref();
+                match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+                    Ok(pool) => {
+                        pool.install(|| analyse(pattern, &on_thread, cut_on_thread, split_min))
+                    }
+                    Err(_) => analyse(pattern, &on_thread, None, None),
+                }
+            };
             block.symbolic = match std::thread::Builder::new().spawn(run) {
                 Ok(handle) => Analysis {
                     done: Ok(None),
@@ -2093,6 +2107,21 @@ mod tests {
         }
         let far = h.block(crate::mesh::VertexId(0), crate::mesh::VertexId(24));
         assert!(far.is_none());
+    }
+
+    #[test]
+    fn a_background_analysis_does_not_wait_for_a_busy_pool() {
+        // The rest block's split analysis runs on its own thread; its first factorisation waits
+        // for it from inside a rayon job. With every worker of the global pool in such a wait
+        // (one Newton system per worker, as concurrent solves or `RAYON_NUM_THREADS=1` give), an
+        // analysis that needed the global pool would never finish. Run under a deadline.
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            rayon::broadcast(|_| check_full_step(NewtonOrdering::NestedDissection));
+            tx.send(()).unwrap();
+        });
+        rx.recv_timeout(std::time::Duration::from_secs(60))
+            .expect("the Newton system's factorisation in a one-thread pool did not finish");
     }
 
     #[test]
