@@ -16,7 +16,8 @@
 //! cotan Laplacian's pattern) and a *tangential block* (the rest), which near a minimal surface are
 //! almost uncoupled, while the tangential block is some 10⁴ times softer (area barely changes when
 //! vertices slide along the surface). Newton's phase takes *normal steps* — the normal block alone,
-//! refactored each step, as cheap as a Pinkall–Polthier step — while the gradient is mostly normal,
+//! refactored each step in single precision with its solve refined to double, as cheap as a
+//! Pinkall–Polthier step — while the gradient is mostly normal,
 //! then *full steps*: conjugate gradients on the whole system preconditioned by the two blocks'
 //! factorisations, each followed by chord corrections with the same factors (one block-Jacobi step,
 //! then normal steps). The tangential factor is kept from step to step while it preconditions well.
@@ -82,7 +83,10 @@ use crate::linalg::cg::{operator_cg, CgEnd};
 use crate::linalg::cholesky::{check_finite, Renumbered};
 use crate::linalg::nested_dissection::{dissection, Dissection};
 use crate::linalg::split;
-use crate::linalg::{CholeskyOptions, Condition, FactorScalar, SolveError, SymmetricOrdering};
+use crate::linalg::{
+    sym_lower_mul_add_slice, CholeskyOptions, Condition, FactorScalar, SolveError,
+    SymmetricOrdering,
+};
 use crate::mesh::{subdivide, SurfaceMesh, VertexData, VertexId};
 
 /// The cross-product matrix $[v]_\times$, $[v]_\times w = v \times w$.
@@ -644,6 +648,37 @@ impl<T: FactorScalar> Block<T> {
         }
     }
 
+    /// `x ← K⁻¹ x` to the relative residual `tolerance`, in double precision whatever the
+    /// factor's scalar: conjugate gradients on the block's assembled values preconditioned by
+    /// its last factorisation (a single solve and one product when the factor is accurate
+    /// enough). Returns the number of iterations, `None` (x unchanged) if they meet a direction
+    /// of non-positive curvature or do not converge in [`MAX_REFINEMENTS`] iterations (the
+    /// factor is then too inaccurate to trust, as where a collapsing triangle makes the block
+    /// indefinite in double precision but not in single), and `Some(0)` for a block without
+    /// DOFs.
+    fn solve_refined(&self, x: &mut [f64], tolerance: f64) -> Result<Option<usize>, SolveError> {
+        let (Some(f), Some(analysis)) = (&self.factor, self.symbolic.known()) else {
+            return Ok(Some(0));
+        };
+        let a = SparseColMatRef::new(analysis.pattern.as_ref(), &self.values);
+        let b = analysis.rows_to_new(x);
+        let mut y = vec![0.0; self.n_dofs];
+        let apply = |p: &[f64], q: &mut [f64]| {
+            q.fill(0.0);
+            sym_lower_mul_add_slice(a, p, q, 1.0);
+        };
+        let precondition = |r: &[f64], z: &mut [f64]| {
+            z.copy_from_slice(r);
+            f.solve_in_place(MatMut::from_column_major_slice_mut(z, self.n_dofs, 1))
+        };
+        let out = operator_cg(apply, precondition, &b, &mut y, tolerance, MAX_REFINEMENTS)?;
+        if out.end != CgEnd::Converged {
+            return Ok(None);
+        }
+        x.copy_from_slice(&analysis.rows_from_new(&y));
+        Ok(Some(out.iterations))
+    }
+
     /// `x ← K⁻¹ x` with the last factorisation.
     fn solve_in_place(&self, x: &mut [f64]) -> Result<(), SolveError> {
         let (Some(f), Some(analysis)) = (&self.factor, self.symbolic.known()) else {
@@ -691,7 +726,12 @@ struct NewtonSystem {
     stiffness: Vec<f64>,
     basis: Vec<[DVec3; 3]>,
     free: Vec<bool>,
-    normal: Block<f64>,
+    /// Single precision too: the normal steps refine its solves to their tolerance in double
+    /// precision ([`Block::solve_refined`], one or two iterations), and the full steps use it
+    /// only to precondition and for chord steps. On the 200k catenoid a normal step's
+    /// factorisation and solve took 108–123 ms against 188–192 ms in double precision, with the
+    /// same gradient ratios after each step.
+    normal: Block<f32>,
     /// Single precision: it only preconditions (cond ≈ 3e3 on the 10k catenoid, so its solves
     /// are accurate to ~1e-4), and half the memory traffic makes its factorisation and solves
     /// about twice as fast.
@@ -935,9 +975,30 @@ impl NewtonSystem {
         (norm(&n), norm(&r))
     }
 
-    /// The normal Newton step: δ = −N K_nn⁻¹ Nᵀg on the free vertices, zero elsewhere.
+    /// The normal chord step δ = −N K_nn⁻¹ Nᵀg on the free vertices, zero elsewhere, with the
+    /// normal block's (single-precision) factor as it is.
     fn normal_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
         self.normal.step(&self.basis, g)
+    }
+
+    /// The normal Newton step δ = −N K_nn⁻¹ Nᵀg with K_nn⁻¹ applied to the relative residual
+    /// `tolerance` ([`Block::solve_refined`]); `None` if the refinement meets a direction of
+    /// non-positive curvature (the block is not positive definite in double precision).
+    fn normal_newton_step(
+        &self,
+        g: &VertexData<DVec3>,
+        tolerance: f64,
+    ) -> Result<Option<VertexData<DVec3>>, MinimalError> {
+        let normal = &self.normal;
+        let mut x = vec![0.0; normal.n_dofs];
+        normal.gather(&self.basis, g.as_slice(), &mut x);
+        x.iter_mut().for_each(|a| *a = -*a);
+        if normal.solve_refined(&mut x, tolerance)?.is_none() {
+            return Ok(None);
+        }
+        let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
+        normal.scatter_add(&self.basis, &x, delta.as_mut_slice());
+        Ok(Some(delta))
     }
 
     /// The block-Jacobi step δ = −(N K_nn⁻¹ Nᵀ + R K_rr⁻¹ Rᵀ) g with both blocks' current
@@ -1090,6 +1151,10 @@ const REFACTOR_ITERATIONS: usize = 12;
 /// needs ≤ 12; after refinement on the Enneper problem, where the tangential drift couples
 /// normal and tangential motion strongly, it needed 20–58 (mean 34 at level 3).
 const COUPLED_CG_ITERATIONS: usize = 24;
+/// Refinement iterations of a normal step ([`Block::solve_refined`]) beyond which its
+/// single-precision factor counts as failed, like a failed factorisation (more damping). The
+/// catenoid's normal steps need one or two.
+const MAX_REFINEMENTS: usize = 20;
 /// Conjugate-gradient iteration cap per full step.
 const MAX_CG_ITERATIONS: usize = 200;
 
@@ -1100,6 +1165,17 @@ const MAX_CG_ITERATIONS: usize = 200;
 fn cg_tolerance(r: f64, tol: f64) -> f64 {
     let enough = if r > 0.0 { 0.1 * tol / r } else { 1e-2 };
     r.max(enough).clamp(1e-14, 1e-2)
+}
+
+/// The relative residual to which a normal step's system is solved at gradient ratio `r` with
+/// target ratio `tol`: a tenth of [`cg_tolerance`]. The normal steps converge quadratically
+/// from far away, so the solve's share of the next ratio must stay below the quadratic term:
+/// on the 200k catenoid [`cg_tolerance`] itself let the ratio after the third normal step rise
+/// from 9.35e-3 to 1.22e-2 (and the next from 3.5e-5 to 1.8e-4), a tenth of it gives the
+/// ratios of exact solves. One or two iterations there (a single-precision solve and one
+/// product each).
+fn normal_tolerance(r: f64, tol: f64) -> f64 {
+    0.1 * cg_tolerance(r, tol)
 }
 
 /// Which steps the Newton phase takes.
@@ -1185,7 +1261,18 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
             if stage == Stage::Normal {
                 // The next full step refactors the normal block at its own surface.
                 sys.normal_current = false;
-                break sys.normal_step(&g)?;
+                let tolerance = normal_tolerance(run.ratio(), run.settings.tolerance);
+                match sys.normal_newton_step(&g, tolerance)? {
+                    Some(delta) => break delta,
+                    // Indefinite in double precision although the single-precision factor
+                    // exists, or that factor too inaccurate: damp more, as for a failed
+                    // factorisation.
+                    None => {
+                        indefinite = true;
+                        mu *= 2.0;
+                        continue;
+                    }
+                }
             }
             if *coupled {
                 break sys.coupled_step(&g)?;
@@ -1223,16 +1310,17 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
             stop = Some(StopReason::LineSearchFailed);
             break Ok(NewtonEnd::Done(stop));
         };
-        let trial = if stage == Stage::Full {
-            chord_corrections(run, mesh, &sys, trial)?
+        let (trial, gradient) = if stage == Stage::Full {
+            let (x, g) = chord_corrections(run, mesh, &sys, trial)?;
+            (x, Some(g))
         } else {
-            trial
+            (trial, None)
         };
         let phase = match stage {
             Stage::Normal => Phase::NormalNewton,
             Stage::Full => Phase::Newton,
         };
-        run.accept(trial, phase, None, Some(mu))?;
+        run.accept_with_gradient(trial, gradient, phase, None, Some(mu))?;
         let new_mu = if t == 1.0 {
             (mu * 0.1).max(MIN_DAMPING)
         } else {
@@ -1284,12 +1372,14 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
 ///
 /// On the 50k catenoid the block step ends the run one full step earlier: without it the
 /// tangential residual of the second full step stays at 1.5× the target.
+///
+/// Returns the corrected surface and its area gradient.
 fn chord_corrections(
     run: &Run<'_>,
     mesh: &SurfaceMesh,
     sys: &NewtonSystem,
     x1: Positions,
-) -> Result<Positions, MinimalError> {
+) -> Result<(Positions, VertexData<DVec3>), MinimalError> {
     let conditions = &run.problem.conditions;
     let mut x = x1;
     let mut g = geometry::area_gradient(mesh, &x);
@@ -1325,7 +1415,7 @@ fn chord_corrections(
             break;
         }
     }
-    Ok(x)
+    Ok((x, g))
 }
 
 /// Chord corrections after a full step, at most (see [`chord_corrections`]).
@@ -2025,8 +2115,10 @@ mod tests {
         for (d, e) in delta.as_slice().iter().zip(&exact) {
             assert!((*d - *e).length() < 1e-10 * scale, "{d} vs {e}");
         }
-        // The normal step solves the normal block alone.
-        let normal = sys.normal_step(&g).unwrap();
+        // The normal Newton step solves the normal block alone, refined to double precision
+        // from the single-precision factor; the normal chord step is that factor's solve.
+        let normal = sys.normal_newton_step(&g, 1e-14).unwrap().unwrap();
+        let chord = sys.normal_step(&g).unwrap();
         let knn = faer::Mat::<f64>::from_fn(nn, nn, |i, j| k[(i, j)]);
         let xn = knn
             .partial_piv_lu()
@@ -2034,11 +2126,16 @@ mod tests {
         let mut exact_n = vec![DVec3::ZERO; mesh.n_vertices()];
         let xs: Vec<f64> = (0..nn).map(|i| xn[(i, 0)]).collect();
         sys.normal.scatter_add(&sys.basis, &xs, &mut exact_n);
+        let mut chord_error = 0.0_f64;
         for (v, (d, e)) in normal.as_slice().iter().zip(&exact_n).enumerate() {
             assert!((*d - *e).length() < 1e-10 * scale, "{d} vs {e}");
+            chord_error = chord_error.max((chord.as_slice()[v] - *e).length());
             // A normal step moves each free vertex along its own normal only.
             assert!(d.cross(sys.basis[v][0]).length() < 1e-14 * scale.max(1.0));
         }
+        // Single precision: accurate to ~1e-5 here, not to double precision.
+        assert!(chord_error < 1e-4 * scale, "{chord_error}");
+        assert!(chord_error > 1e-12 * scale, "{chord_error}");
         // The block-Jacobi step solves each diagonal block alone (the rest block in single
         // precision), so it keeps the normal step and adds the tangential block's solve.
         let krr = faer::Mat::<f64>::from_fn(nr, nr, |i, j| k[(nn + i, nn + j)]);

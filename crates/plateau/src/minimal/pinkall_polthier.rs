@@ -646,6 +646,18 @@ impl<'a> Run<'a> {
         dirichlet_energy: Option<f64>,
         damping: Option<f64>,
     ) -> Result<(), MinimalError> {
+        self.accept_with_gradient(m_next, None, phase, dirichlet_energy, damping)
+    }
+
+    /// [`Run::accept`] with the area gradient at `m_next` if the caller has computed it.
+    pub(crate) fn accept_with_gradient(
+        &mut self,
+        m_next: Positions,
+        gradient: Option<VertexData<DVec3>>,
+        phase: Phase,
+        dirichlet_energy: Option<f64>,
+        damping: Option<f64>,
+    ) -> Result<(), MinimalError> {
         let mesh = &self.mesh;
         let iteration = self.iterations() + 1;
         check_degenerate(mesh, &m_next, self.settings.degenerate_tolerance, iteration)?;
@@ -653,7 +665,7 @@ impl<'a> Run<'a> {
         self.area_increases
             .extend(area_increase(iteration, self.area, area));
         let step = max_displacement(&self.m, &m_next);
-        self.gradient = geometry::area_gradient(mesh, &m_next);
+        self.gradient = gradient.unwrap_or_else(|| geometry::area_gradient(mesh, &m_next));
         self.gradient_norm = free_gradient_norm(&self.problem.conditions, &self.gradient);
         self.area = area;
         self.m = m_next;
