@@ -983,7 +983,8 @@ impl NewtonSystem {
 
     /// The normal Newton step δ = −N K_nn⁻¹ Nᵀg with K_nn⁻¹ applied to the relative residual
     /// `tolerance` ([`Block::solve_refined`]); `None` if the refinement meets a direction of
-    /// non-positive curvature (the block is not positive definite in double precision).
+    /// non-positive curvature (the block is not positive definite in double precision) or does
+    /// not converge in [`MAX_REFINEMENTS`] iterations.
     fn normal_newton_step(
         &self,
         g: &VertexData<DVec3>,
