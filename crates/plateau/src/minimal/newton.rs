@@ -621,13 +621,39 @@ impl<T: FactorScalar> Block<T> {
         basis: &[[DVec3; 3]],
         g: &VertexData<DVec3>,
     ) -> Result<VertexData<DVec3>, MinimalError> {
+        let delta = self.step_with(basis, g, |x| self.solve_in_place(x).map(|()| true))?;
+        Ok(delta.expect("a plain solve always gives a step"))
+    }
+
+    /// [`Block::step`] with K⁻¹ applied to the relative residual `tolerance`
+    /// ([`Block::solve_refined`]); `None` where that refinement fails.
+    fn refined_step(
+        &self,
+        basis: &[[DVec3; 3]],
+        g: &VertexData<DVec3>,
+        tolerance: f64,
+    ) -> Result<Option<VertexData<DVec3>>, MinimalError> {
+        self.step_with(basis, g, |x| {
+            self.solve_refined(x, tolerance).map(|r| r.is_some())
+        })
+    }
+
+    /// δ = −F `solve`(Fᵀ g), zero on the DOFs of other blocks; `None` if `solve` returns false.
+    fn step_with(
+        &self,
+        basis: &[[DVec3; 3]],
+        g: &VertexData<DVec3>,
+        solve: impl FnOnce(&mut [f64]) -> Result<bool, SolveError>,
+    ) -> Result<Option<VertexData<DVec3>>, MinimalError> {
         let mut x = vec![0.0; self.n_dofs];
         self.gather(basis, g.as_slice(), &mut x);
         x.iter_mut().for_each(|a| *a = -*a);
-        self.solve_in_place(&mut x)?;
+        if !solve(&mut x)? {
+            return Ok(None);
+        }
         let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
         self.scatter_add(basis, &x, delta.as_mut_slice());
-        Ok(delta)
+        Ok(Some(delta))
     }
 
     /// `out[dof(v, a)] = ⟨frame vector a of v, field[v]⟩`.
@@ -990,16 +1016,7 @@ impl NewtonSystem {
         g: &VertexData<DVec3>,
         tolerance: f64,
     ) -> Result<Option<VertexData<DVec3>>, MinimalError> {
-        let normal = &self.normal;
-        let mut x = vec![0.0; normal.n_dofs];
-        normal.gather(&self.basis, g.as_slice(), &mut x);
-        x.iter_mut().for_each(|a| *a = -*a);
-        if normal.solve_refined(&mut x, tolerance)?.is_none() {
-            return Ok(None);
-        }
-        let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
-        normal.scatter_add(&self.basis, &x, delta.as_mut_slice());
-        Ok(Some(delta))
+        self.normal.refined_step(&self.basis, g, tolerance)
     }
 
     /// The block-Jacobi step δ = −(N K_nn⁻¹ Nᵀ + R K_rr⁻¹ Rᵀ) g with both blocks' current
