@@ -124,6 +124,90 @@ fn the_bubble_problem_reports_volume_and_mean_curvature() {
     }
 }
 
+/// The unit disk with its boundary circle fixed in the plane z = 0, at the prescribed cone
+/// volume `constraint` (a `[constraint]` table's body).
+fn disk_at_volume(constraint: &str) -> String {
+    format!(
+        r#"
+name = "cap"
+[surface]
+generator = "disk"
+params = {{ rings = 8 }}
+[[boundary]]
+curve = {{ type = "circle", center = [0, 0, 0], normal = [0, 0, 1], radius = 1.0 }}
+condition = "fixed"
+[solver]
+tolerance = 1e-8
+[constraint]
+{constraint}
+"#
+    )
+}
+
+/// The heights of the vertices of an OBJ file.
+fn heights(obj: &Path) -> Vec<f64> {
+    std::fs::read_to_string(obj)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| l.split_whitespace().nth(2).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_negative_volume_and_a_reference_point_reach_the_hemispheres() {
+    // The disk's faces are oriented towards +z. Below the plane the hemisphere's cone over the
+    // origin has volume −2π/3 and bulges away from its normals: λ = −2/R = −2. Above it, the
+    // cone over c = (0, 0, 1) loses the cone ⟨c, a⟩/3 from c over the boundary (a the vector
+    // area of the boundary polygon, ≈ π): 2π/3 − π/3 = π/3 there gives the upper hemisphere,
+    // λ = 2.
+    use std::f64::consts::PI;
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        ("below", format!("volume = {:?}", -2.0 * PI / 3.0), -1.0),
+        (
+            "above",
+            format!("volume = {:?}\nreference = [0, 0, 1]", PI / 3.0),
+            1.0,
+        ),
+    ];
+    for (name, constraint, side) in cases {
+        let file = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&file, disk_at_volume(&constraint)).unwrap();
+        let out = dir.path().join(name);
+        let run = solve(&file, &out, &[]);
+        assert_eq!(
+            run.status.code(),
+            Some(0),
+            "{name}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let r = report(&out);
+        assert_eq!(r["converged"], true, "{name}");
+        let c = &r["volume_constraint"];
+        assert!(c["error"].as_f64().unwrap().abs() <= 1e-12, "{name}: {c}");
+        let reference = if side > 0.0 { 1.0 } else { 0.0 };
+        assert_eq!(
+            c["reference_point"],
+            serde_json::json!([0.0, 0.0, reference])
+        );
+        let lambda = r["lagrange_multiplier"].as_f64().unwrap();
+        assert!((lambda - 2.0 * side).abs() < 0.03, "{name}: λ {lambda}");
+        let z = heights(&out.join("surface.obj"));
+        let pole = z.iter().map(|z| z * side).fold(f64::MIN, f64::max);
+        assert!((pole - 1.0).abs() < 0.03, "{name}: pole {pole}");
+        assert!(
+            z.iter().all(|z| z * side >= -1e-12),
+            "{name}: one side only"
+        );
+        let area = r["area"].as_f64().unwrap();
+        assert!(
+            (area - 2.0 * PI).abs() < 0.02 * 2.0 * PI,
+            "{name}: area {area}"
+        );
+    }
+}
+
 #[test]
 fn the_bubble_problem_under_newton_reaches_the_same_surface_as_ncg() {
     let dir = tempfile::tempdir().unwrap();

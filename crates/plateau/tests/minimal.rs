@@ -825,10 +825,9 @@ fn a_collapse_against_the_boundary_without_flips_ends_the_run_with_its_surface()
     // triangles): a triangle collapses against a fixed boundary edge (smallest angle ~1e-8°),
     // and Newton crawls with ever more damping. That is not an error that loses the run: the
     // result is not converged, says why, and holds the last surface, whose gradient ratio it
-    // reports. Why it stops depends on round-off in a numerically singular system: with the
-    // normal block factored in double precision its factorisation failed at every damping
-    // (`Indefinite`); in single precision it succeeds, and Newton crawls on to the iteration
-    // limit, as documented for runs without flips (`StopReason::BoundaryCollapse`).
+    // reports. Newton stops once it has gone 200 iterations without halving the gradient
+    // (`Stalled`), long before the iteration limit; or, where round-off makes the numerically
+    // singular system fail to factor at every damping, earlier still (`Indefinite`).
     let (problem, s) = helicoid_example_on_grid(39, 4);
     let settings = MinimalSettings {
         delaunay_flips: false,
@@ -837,10 +836,23 @@ fn a_collapse_against_the_boundary_without_flips_ends_the_run_with_its_surface()
     let r = solve_minimal(&minimal_problem(&s), &settings)
         .expect("a collapsing triangle is a stop reason, not an error");
     assert!(
-        matches!(r.stop, StopReason::Indefinite | StopReason::MaxIterations),
-        "{:?}",
-        r.stop
+        matches!(r.stop, StopReason::Indefinite | StopReason::Stalled),
+        "{:?} after {} iterations",
+        r.stop,
+        r.iterations
     );
+    assert!(
+        r.iterations < settings.max_iterations / 2,
+        "{} iterations",
+        r.iterations
+    );
+    if r.stop == StopReason::Stalled {
+        // The last 200 iterations did not halve the smallest ratio reached before them.
+        let ratios: Vec<f64> = r.history.iter().map(|h| h.gradient_ratio).collect();
+        let (before, last) = ratios.split_at(ratios.len() - 200);
+        let best = before.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(last.iter().all(|&q| q > 0.5 * best), "best before {best:e}");
+    }
     assert!(!r.converged && !r.levels[0].converged);
     assert_eq!(r.opened_triangles, 0);
     // The surface is the last iterate: its own gradient gives the reported ratio.

@@ -143,6 +143,23 @@ fn spread_boundaries_land_on_the_corners_and_the_enneper_curve() {
 }
 
 #[test]
+fn a_volume_may_have_either_sign_about_a_reference_point() {
+    // The oriented volume of the cone over c: negative for a surface turned inside out or one
+    // below its reference, zero for a surface whose cone volume balances.
+    for v in [-2.5, 0.0, 1e-3] {
+        let p = Problem::from_toml_str(&format!("{BASE}[constraint]\nvolume = {v:?}\n")).unwrap();
+        assert_eq!(p.constraint.volume, Some(v));
+        assert_eq!(p.constraint.reference, DVec3::ZERO);
+    }
+    let p = Problem::from_toml_str(&format!(
+        "{BASE}[constraint]\nvolume = -1\nreference = [0.5, -1, 2]\n"
+    ))
+    .unwrap();
+    assert_eq!(p.constraint.volume, Some(-1.0));
+    assert_eq!(p.constraint.reference, DVec3::new(0.5, -1.0, 2.0));
+}
+
+#[test]
 fn closed_examples_need_no_curves() {
     let p = example("cmc-bubble.toml");
     assert_eq!(p.constraint.volume, Some(1.0));
@@ -394,8 +411,19 @@ fn solver_and_output_ranges() {
         Some(5),
         "unknown mesh format 'dxf'",
     );
-    let e = err(&format!("{BASE}[constraint]\nvolume = -1\n"));
-    assert_invalid(&e, "constraint.volume", Some(5), "> 0");
+    let e = err(&format!("{BASE}[constraint]\nvolume = nan\n"));
+    assert_invalid(&e, "constraint.volume", Some(5), "finite");
+    let e = err(&format!("{BASE}[constraint]\nreference = [0, 0, 1]\n"));
+    assert_invalid(
+        &e,
+        "constraint.reference",
+        Some(5),
+        "needs constraint.volume",
+    );
+    let e = err(&format!(
+        "{BASE}[constraint]\nvolume = 1\nreference = [0, inf, 1]\n"
+    ));
+    assert_invalid(&e, "constraint.reference", Some(6), "finite");
     let e = err(&format!("{BASE}[refinement]\nlevels = 20\n"));
     assert_invalid(&e, "refinement.levels", Some(5), "between 0");
     let e = err(&format!(

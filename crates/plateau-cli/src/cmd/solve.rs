@@ -41,6 +41,8 @@ struct Setup {
     time_step: f64,
     /// The prescribed volume of a constant-mean-curvature problem.
     volume: Option<f64>,
+    /// The apex of its volume cone.
+    reference: geometry::DVec3,
     output: OutputSettings,
     /// A reference area to compare with, when the continuum answer is known.
     reference_area: Option<(f64, &'static str)>,
@@ -141,6 +143,7 @@ fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
         method,
         time_step,
         volume: problem.constraint.volume,
+        reference: problem.constraint.reference,
         output: problem.output.clone(),
         // Two unit circles at z = ±0.5.
         reference_area: if is_default {
@@ -258,7 +261,7 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
     let observe = |h: &IterationRecord| log.iteration(h);
     let result = match (setup.volume, setup.method) {
         (Some(v), _) => {
-            let problem = CmcProblem::new(p.clone(), v, geometry::DVec3::ZERO)?;
+            let problem = CmcProblem::new(p.clone(), v, setup.reference)?;
             let method = if setup.method == Method::Ncg {
                 minimal::CmcMethod::Ncg
             } else {
@@ -535,7 +538,7 @@ fn report(
             "target": setup.volume,
             "initial_volume": c.initial_volume,
             "error": c.volume - setup.volume.unwrap_or(f64::NAN),
-            "reference_point": [0.0, 0.0, 0.0],
+            "reference_point": setup.reference.to_array(),
         })),
         "mean_curvature": cmc.map(|c| c.mean_curvature),
         "lagrange_multiplier": cmc.map(|c| c.multiplier),
@@ -667,6 +670,11 @@ impl Logger {
                     "boundary triangles kept collapsing onto their boundary edges after three \
                      rounds of opening them"
                 }
+                minimal::StopReason::Stalled => {
+                    "Newton's method stalled: 200 iterations without halving the gradient, \
+                     typically a degenerating triangle (see the smallest angle); edge flips \
+                     (`delaunay_flips`) may help"
+                }
                 _ => "the solver stopped",
             };
             let (verb, of) = if r.gradient_ratio < 1.0 {
@@ -698,8 +706,13 @@ impl Logger {
                 r.opened_triangles
             );
         }
-        // Resuming an indefinite system would end the same way.
-        if !r.converged && r.stop != minimal::StopReason::Indefinite {
+        // Resuming an indefinite system or a stalled Newton would end the same way.
+        if !r.converged
+            && !matches!(
+                r.stop,
+                minimal::StopReason::Indefinite | minimal::StopReason::Stalled
+            )
+        {
             eprintln!("continue with: plateau solve … --resume {}", out.display());
         }
         if let Some(angle) = geometry::min_angle(&r.mesh, &r.positions) {

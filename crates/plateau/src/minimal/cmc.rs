@@ -1019,6 +1019,36 @@ mod tests {
     }
 
     #[test]
+    fn the_reference_point_shifts_the_volume_by_a_third_of_its_product_with_the_vector_area() {
+        // vol_c = vol_0 − ⟨c, a⟩/3 with a = ½ Σ p × q over the boundary edges (surface on the
+        // left): the cone over the boundary from c, a function of the boundary alone. A closed
+        // torus has a = 0, so its volume does not depend on c.
+        let (tm, tp) = torus(8, 6, 0.1, 3);
+        let (gm, gp) = grid(5, 4, 0.15, 0.3, 7);
+        let c = DVec3::new(0.4, -0.2, 1.3);
+        for (mesh, pos) in [(&tm, &tp), (&gm, &gp)] {
+            let a: DVec3 = mesh
+                .boundary_loops()
+                .iter()
+                .flat_map(|l| l.halfedges.iter())
+                .map(|&h| 0.5 * pos[mesh.tail(h)].cross(pos[mesh.head(h)]))
+                .sum();
+            let (v0, scale) = cone_volume_about(mesh, pos, DVec3::ZERO);
+            let (vc, _) = cone_volume_about(mesh, pos, c);
+            let expected = v0 - c.dot(a) / 3.0;
+            assert!(
+                (vc - expected).abs() < 1e-14 * scale,
+                "{vc} vs {expected} (a = {a})"
+            );
+            if mesh.is_closed() {
+                assert_eq!(a, DVec3::ZERO);
+            } else {
+                assert!((vc - v0).abs() > 1e-2 * scale, "c matters with a boundary");
+            }
+        }
+    }
+
+    #[test]
     fn the_newton_matrix_is_the_derivative_of_the_lagrangian_gradient() {
         // K at μ = 0 against central differences of B^T ∇(A − λ vol_c) (eq. (3.3), (3.5)): a
         // closed torus, and a lifted grid with fixed, sliding and planar vertices and a

@@ -1218,6 +1218,7 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
         return Ok(NewtonEnd::Done(None));
     }
     let mut damped = 0;
+    let mut progress = Progress::new(run.ratio());
     let t0 = Instant::now();
     let problem = run.problem;
     let mesh = &run.mesh.clone();
@@ -1369,10 +1370,57 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
         {
             break Ok(NewtonEnd::NeedsOpening);
         }
+        // Crawling for any other reason (without flips, or with nothing left to flip or open):
+        // end here with the surface rather than at the iteration limit.
+        if progress.stalled_after(run.ratio()) && !run.converged() {
+            stop = Some(StopReason::Stalled);
+            break Ok(NewtonEnd::Done(stop));
+        }
     };
     run.newton_seconds += t0.elapsed().as_secs_f64();
     result
 }
+
+/// Whether Newton is still making progress: it has stalled once [`STALL_ITERATIONS`] iterations
+/// in a row have not brought the gradient ratio below half the smallest ratio it had when the
+/// count last started. Not whether each step lowers the gradient (a damped step may raise it
+/// while the area falls), but whether the iteration is getting anywhere at a rate that could
+/// reach a tolerance: a converging run halves its gradient every few iterations.
+#[derive(Clone, Copy, Debug)]
+struct Progress {
+    /// The ratio to halve.
+    best: f64,
+    /// Iterations since it was last halved.
+    since: usize,
+}
+
+impl Progress {
+    fn new(ratio: f64) -> Self {
+        Progress {
+            best: ratio,
+            since: 0,
+        }
+    }
+
+    /// Records the ratio after an iteration; whether the iteration has stalled.
+    fn stalled_after(&mut self, ratio: f64) -> bool {
+        if ratio <= 0.5 * self.best {
+            *self = Progress::new(ratio);
+        } else {
+            self.since += 1;
+        }
+        self.since >= STALL_ITERATIONS
+    }
+}
+
+/// Iterations without halving the gradient after which Newton counts as stalled
+/// ([`StopReason::Stalled`]). Measured on the flip-heavy sets (`benches/flip_heavy_sweep.py`,
+/// 2026-12-23): with flips, every one of the 421 runs of the small, refined, all and scan sets
+/// converged, and their Newton phases went at most 49 iterations without halving the gradient
+/// (17 on the small set); without flips the runs that converged went at most 18, while those
+/// that crawled against a collapsing triangle went 905–993 iterations, to the limit of 1000.
+/// Four times the longest of a converging run.
+const STALL_ITERATIONS: usize = 200;
 
 /// After a full step $x_1$, chord corrections with the step's own factorisations and frames, each
 /// kept if it lowers the free gradient norm without raising the area:

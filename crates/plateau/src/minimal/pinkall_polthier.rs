@@ -395,8 +395,13 @@ pub enum StopReason {
     /// Newton crawled while a boundary triangle collapsed onto its boundary edge, and the
     /// level had already opened such triangles as often as it may (three rounds; see
     /// [`open_collapsed_triangles`](super::boundary_collapse::open_collapsed_triangles)). Without
-    /// `delaunay_flips` no triangle is opened and Newton crawls on instead.
+    /// `delaunay_flips` no triangle is opened, and Newton crawls until it stalls.
     BoundaryCollapse,
+    /// Newton's method went on for `STALL_ITERATIONS` (200) iterations without halving the
+    /// smallest gradient ratio it had reached, and edge flips (if enabled) changed nothing: it is
+    /// crawling, typically because a triangle is degenerating where no flip helps, or because
+    /// `delaunay_flips` is off. The result holds the last surface; its smallest angle tells.
+    Stalled,
 }
 
 /// The outcome of a minimal-surface computation.

@@ -196,8 +196,14 @@ impl Default for Refinement {
 /// `[constraint]`: side conditions of the minimisation.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Constraint {
-    /// Prescribed enclosed volume > 0 (a constant-mean-curvature problem), if any.
+    /// Prescribed oriented volume (a constant-mean-curvature problem), if any: the volume of
+    /// the cone over `reference`, $\operatorname{vol}_c = \tfrac16\sum_T\langle p - c,
+    /// (q - c)\times(r - c)\rangle$ ([`CmcProblem`](crate::minimal::CmcProblem)). For a closed
+    /// surface it is the enclosed volume, positive when the faces are oriented outwards; for a
+    /// surface with boundary it depends on `reference`, and either sign is meaningful.
     pub volume: Option<f64>,
+    /// The apex c of the volume cone (default the origin).
+    pub reference: DVec3,
 }
 
 /// `[output]`: what a solve writes.

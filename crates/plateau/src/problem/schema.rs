@@ -99,6 +99,7 @@ struct RawRefinement {
 #[serde(deny_unknown_fields)]
 struct RawConstraint {
     volume: Option<S<f64>>,
+    reference: Option<S<[f64; 3]>>,
 }
 
 #[derive(Deserialize)]
@@ -269,16 +270,35 @@ pub(super) fn parse(src: &str) -> Result<Problem, ProblemError> {
 
     let mut constraint = Constraint::default();
     if let Some(c) = raw.constraint {
-        if let Some(v) = c.into_inner().volume {
+        let c = c.into_inner();
+        if let Some(v) = c.volume {
             let x = *v.get_ref();
-            if !(x.is_finite() && x > 0.0) {
+            if !x.is_finite() {
                 return Err(cx.err(
                     "constraint.volume",
                     v.span(),
-                    format!("must be a finite number > 0, got {x}"),
+                    format!("must be a finite number, got {x}"),
                 ));
             }
             constraint.volume = Some(x);
+        }
+        if let Some(r) = c.reference {
+            let p = vec3(*r.get_ref());
+            if constraint.volume.is_none() {
+                return Err(cx.err(
+                    "constraint.reference",
+                    r.span(),
+                    "is the apex of the volume cone: it needs constraint.volume",
+                ));
+            }
+            if !p.is_finite() {
+                return Err(cx.err(
+                    "constraint.reference",
+                    r.span(),
+                    format!("must be three finite numbers, got {:?}", r.get_ref()),
+                ));
+            }
+            constraint.reference = p;
         }
     }
     // A volume problem is solved by Newton's method on the Lagrangian unless the file says
