@@ -45,7 +45,12 @@
 //! helicoid example at volume 0.05 collapses a triangle against its boundary and stops with an
 //! indefinite system; with them it converges, as do 18 of 21 such variants (grids 36–42 × 4,
 //! volumes 0.05, 0.1, 0.2), against none without. Collapsed boundary triangles are not opened
-//! here, unlike in [`solve_minimal`](super::solve_minimal).
+//! here, unlike in [`solve_minimal`](super::solve_minimal): on 234 such variants (grids
+//! 30–44 × 4–6, six volumes) opening them once the mesh is Delaunay made 214 converge against
+//! 212, but in 17 of the 18 runs it changed that converged either way it ended at a higher area
+//! (by 1e-4 to 7e-3: an opened apex is pinned onto the boundary chord), so it was not kept
+//! (`benches/results/2026-12-23-cmc-opening.md`). The runs that fail end on interior triangles
+//! flattened onto a segment, which no flip or opening removes.
 //!
 //! **Nonlinear conjugate gradients** ([`CmcMethod::Ncg`]): Polak–Ribière+, as in
 //! [`super::descent`], on the constraint manifold, the search direction built from r, which is
