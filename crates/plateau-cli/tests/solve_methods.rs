@@ -260,3 +260,33 @@ fn bad_method_flags_are_errors() {
     assert_eq!(limited.status.code(), Some(1));
     assert_eq!(report(&out)["iterations"], 5);
 }
+
+#[test]
+fn a_closed_surface_without_a_volume_is_refused_for_every_method() {
+    // Every vertex free: the area has no critical point (it scales by s² under scaling), so
+    // each method refuses before its first step, says why, and writes nothing.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("sphere.toml");
+    std::fs::write(
+        &file,
+        "name = \"sphere\"\n[surface]\ngenerator = \"icosphere\"\n",
+    )
+    .unwrap();
+    for method in [
+        "pinkall-polthier",
+        "newton",
+        "gradient-descent",
+        "ncg",
+        "mcf",
+    ] {
+        let out = dir.path().join(method);
+        let run = solve(&file, &out, &["--method", method]);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{method}: {stderr}");
+        assert!(
+            stderr.contains("no critical point") && stderr.contains("prescribe a volume"),
+            "{method}: {stderr}"
+        );
+        assert!(!out.join("report.json").exists(), "{method}");
+    }
+}

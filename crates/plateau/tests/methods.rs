@@ -601,3 +601,200 @@ fn bad_input_gives_typed_errors() {
     .unwrap();
     assert!(!r.converged && r.stop == StopReason::MaxIterations && r.iterations == 3);
 }
+
+#[test]
+fn the_area_is_homogeneous_of_degree_two_about_any_point() {
+    // Euler's relation Σ_v ⟨∇area_v, x_v − c⟩ = 2·area (eq. (3.3) summed against x − c): the
+    // reason a problem whose conditions all survive scaling about c has no critical point.
+    let s = shapes::icosphere(&shapes::Icosphere {
+        level: 2,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut x = s.positions.clone();
+    for (k, p) in x.as_mut_slice().iter_mut().enumerate() {
+        *p *= 1.0 + 0.2 * ((k * 7919) % 13) as f64 / 13.0;
+    }
+    let area = geometry::total_area(&s.mesh, &x);
+    let g = geometry::area_gradient(&s.mesh, &x);
+    for c in [DVec3::ZERO, DVec3::new(0.3, -2.0, 0.7)] {
+        let euler: f64 = g
+            .as_slice()
+            .iter()
+            .zip(x.as_slice())
+            .map(|(g, p)| g.dot(*p - c))
+            .sum();
+        assert!(
+            (euler - 2.0 * area).abs() < 1e-13 * area,
+            "{euler} vs {}",
+            2.0 * area
+        );
+    }
+}
+
+#[test]
+fn a_problem_that_only_shrinks_is_an_error_for_every_minimiser() {
+    // A closed sphere with every vertex free, a disk with one fixed vertex, a disk whose
+    // boundary slides on radial lines through the origin, a disk whose boundary is free on one
+    // plane: every condition survives scaling about a point c, so the area has no critical
+    // point. Each minimiser refuses before its first step and names c.
+    let sphere = shapes::icosphere(&shapes::Icosphere {
+        level: 1,
+        ..Default::default()
+    })
+    .unwrap();
+    let centroid =
+        sphere.positions.as_slice().iter().copied().sum::<DVec3>() / sphere.positions.len() as f64;
+    let free_sphere = MinimalProblem::new(
+        sphere.mesh.clone(),
+        sphere.positions.clone(),
+        vec![Condition::Free; sphere.mesh.n_vertices()],
+    )
+    .unwrap();
+    let d = shapes::disk(&shapes::Disk {
+        rings: 4,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut lifted = d.positions.clone();
+    for p in lifted.as_mut_slice() {
+        p.z = 0.3 * (1.0 - p.x * p.x - p.y * p.y);
+    }
+    let disk_with = |f: &dyn Fn(DVec3, bool) -> Condition| {
+        let conditions = d
+            .mesh
+            .vertices()
+            .map(|v| f(lifted[v], d.mesh.is_boundary_vertex(v)))
+            .collect();
+        MinimalProblem::new(d.mesh.clone(), lifted.clone(), conditions).unwrap()
+    };
+    let pinned = d
+        .mesh
+        .vertices()
+        .find(|&v| d.mesh.is_boundary_vertex(v))
+        .unwrap();
+    let one_fixed = {
+        let mut conditions = vec![Condition::Free; d.mesh.n_vertices()];
+        conditions[pinned.idx()] = Condition::Fixed(lifted[pinned]);
+        MinimalProblem::new(d.mesh.clone(), lifted.clone(), conditions).unwrap()
+    };
+    let radial = disk_with(&|p, boundary| {
+        if boundary {
+            Condition::OnLine {
+                point: p,
+                direction: p,
+            }
+        } else {
+            Condition::Free
+        }
+    });
+    let mirror = disk_with(&|p, boundary| {
+        if boundary {
+            Condition::InPlane {
+                point: p,
+                normal: DVec3::Z,
+            }
+        } else {
+            Condition::Free
+        }
+    });
+    let cases = [
+        ("free sphere", &free_sphere, centroid),
+        ("one fixed vertex", &one_fixed, lifted[pinned]),
+        ("radial lines", &radial, DVec3::ZERO),
+    ];
+    let s = settings(1e-8);
+    let all = |p: &MinimalProblem| -> Vec<(&str, Result<MinimalResult, MinimalError>)> {
+        vec![
+            ("pinkall-polthier + newton", solve_minimal(p, &s)),
+            ("gradient descent", gradient_descent(p, &s)),
+            ("ncg", nonlinear_cg(p, &s)),
+            ("mcf", mean_curvature_flow(p, &s, 0.1)),
+        ]
+    };
+    for (name, p, expected) in cases {
+        for (method, r) in all(p) {
+            match r {
+                Err(MinimalError::ShrinksToPoint { centre }) => assert!(
+                    (centre - expected).length() < 1e-12,
+                    "{name}, {method}: centre {centre} vs {expected}"
+                ),
+                other => panic!("{name}, {method}: {:?}", other.map(|r| r.stop)),
+            }
+        }
+    }
+    // On the mirror plane z = 0 any point of it will do.
+    match solve_minimal(&mirror, &s) {
+        Err(MinimalError::ShrinksToPoint { centre }) => assert!(centre.z.abs() < 1e-12),
+        other => panic!("mirror: {:?}", other.map(|r| r.stop)),
+    }
+    // Vertical lines miss a common point, but every translate along z of a solution is one:
+    // that is an error as well, naming the direction.
+    let vertical = disk_with(&|p, boundary| {
+        if boundary {
+            Condition::OnLine {
+                point: p,
+                direction: DVec3::new(0.0, 0.0, -2.0),
+            }
+        } else {
+            Condition::Free
+        }
+    });
+    for (method, r) in all(&vertical) {
+        match r {
+            Err(MinimalError::TranslationInvariant { direction }) => assert!(
+                direction.cross(DVec3::Z).length() < 1e-12
+                    && (direction.length() - 1.0).abs() < 1e-12,
+                "{method}: {direction}"
+            ),
+            other => panic!("vertical lines, {method}: {:?}", other.map(|r| r.stop)),
+        }
+    }
+    // The catenoid's circles free on their planes z = ±½ (no common point): the neck may slide
+    // sideways, along any horizontal direction.
+    let c = catenoid_problem(16, 4);
+    let planes = MinimalProblem::new(
+        c.mesh.clone(),
+        c.initial.clone(),
+        c.conditions
+            .iter()
+            .map(|k| match *k {
+                Condition::Fixed(p) => Condition::InPlane {
+                    point: p,
+                    normal: DVec3::new(0.0, 0.0, 3.0),
+                },
+                other => other,
+            })
+            .collect(),
+    )
+    .unwrap();
+    match solve_minimal(&planes, &s) {
+        Err(MinimalError::TranslationInvariant { direction }) => {
+            assert!(direction.z.abs() < 1e-12 && (direction.length() - 1.0).abs() < 1e-12)
+        }
+        other => panic!("parallel planes: {:?}", other.map(|r| r.stop)),
+    }
+    // Lines that are neither concurrent nor parallel (tilted out of the radial planes) leave
+    // neither freedom; nor does the fixed circle, whose minimal surface is the flat disk.
+    let tilted = disk_with(&|p, boundary| {
+        if boundary {
+            Condition::OnLine {
+                point: p,
+                direction: DVec3::new(-p.y, p.x, 1.0),
+            }
+        } else {
+            Condition::Free
+        }
+    });
+    assert!(!matches!(
+        solve_minimal(&tilted, &s),
+        Err(MinimalError::ShrinksToPoint { .. } | MinimalError::TranslationInvariant { .. })
+    ));
+    let fixed = MinimalProblem::fixed_boundary(d.mesh.clone(), lifted.clone()).unwrap();
+    let r = solve_minimal(&fixed, &s).unwrap();
+    assert!(r.converged, "{:?}", r.stop);
+    assert!(
+        r.positions.as_slice().iter().all(|q| q.z.abs() < 1e-6),
+        "the disk is flat"
+    );
+}

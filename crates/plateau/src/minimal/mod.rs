@@ -61,6 +61,7 @@ pub use pinkall_polthier::{
     Phase, PinkallPolthier, StopReason,
 };
 
+use crate::geometry::DVec3;
 use crate::mesh::{FaceId, VertexId};
 
 /// Errors of the minimal-surface layer.
@@ -152,5 +153,34 @@ pub enum MinimalError {
         level: u32,
         /// Why.
         reason: String,
+    },
+    /// Every vertex condition is unchanged by scaling about one point c (every vertex free,
+    /// say, or every fixed vertex at c and every line and plane through it). Scaling the surface
+    /// by s about c scales its area by s², so $\langle\nabla\operatorname{area}(x), x - c\rangle
+    /// = 2\operatorname{area}(x) > 0$ (Euler's relation for the area, homogeneous of degree 2):
+    /// the area has no critical point, and a minimiser shrinks the surface to c. A closed
+    /// surface needs a volume constraint ([`solve_cmc`]).
+    #[error(
+        "the area has no critical point: every vertex condition is unchanged by scaling about \
+         {centre:.6}, so minimising the area shrinks the surface towards that point (⟨∇area, x − c⟩ \
+         = 2·area); fix part of the boundary, or prescribe a volume"
+    )]
+    ShrinksToPoint {
+        /// A point c about which every condition is invariant (for free vertices alone, the
+        /// centroid of the initial surface).
+        centre: DVec3,
+    },
+    /// Every vertex condition is unchanged by translation along one direction t (no vertex
+    /// fixed, every line parallel to t, every plane containing it): any translate of a critical
+    /// surface is one, so no minimum is isolated, and the harmonic map's system (Algorithm 55)
+    /// and Newton's are singular along t.
+    #[error(
+        "the problem is unchanged by translation along {direction:.6}: any translate of a solution \
+         is one, and the solver's systems are singular; fix a vertex, or give a condition that \
+         holds the surface in that direction"
+    )]
+    TranslationInvariant {
+        /// A unit direction t along which every condition is invariant.
+        direction: DVec3,
     },
 }

@@ -99,7 +99,7 @@ pub(crate) fn skew(v: DVec3) -> DMat3 {
 }
 
 /// The outer product $a b^\top$.
-fn outer(a: DVec3, b: DVec3) -> DMat3 {
+pub(crate) fn outer(a: DVec3, b: DVec3) -> DMat3 {
     DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 

@@ -19,11 +19,13 @@ use std::ops::ControlFlow;
 use std::time::Instant;
 
 use super::mean_curvature::check_positions;
+use super::newton::outer;
 use super::MinimalError;
 use crate::geometry::{self, DVec3, Positions};
 use crate::harmonic::P1HarmonicSolver;
 use crate::linalg::Condition;
 use crate::mesh::{SurfaceMesh, VertexData};
+use glam::DMat3;
 
 /// A boundary value problem for discrete minimal surfaces (Polthier Definition 47): a mesh, an
 /// initial surface $M_0$ and one [`Condition`] per vertex.
@@ -130,6 +132,117 @@ impl MinimalProblem {
         }
         Ok(())
     }
+}
+
+/// A point c about which every condition is invariant under scaling, if there is one: then
+/// the area, homogeneous of degree 2 about c, has no critical point ([`MinimalError::ShrinksToPoint`]).
+/// A fixed vertex is invariant only if it is c, a line or a plane only if it passes through c,
+/// and a free vertex always. With fixed vertices c is the first of them; otherwise the
+/// least-squares point of the lines and planes (any point if there are none: the centroid of
+/// `initial`). Distances count as zero below 1e-9 of the initial surface's size.
+pub(crate) fn scaling_centre(conditions: &[Condition], initial: &Positions) -> Option<DVec3> {
+    let p = initial.as_slice();
+    let (lo, hi) = p.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), x| (lo.min(*x), hi.max(*x)),
+    );
+    let tolerance = 1e-9 * (hi - lo).length().max(f64::MIN_POSITIVE);
+    let fixed = conditions.iter().find_map(|c| match c {
+        Condition::Fixed(x) => Some(*x),
+        _ => None,
+    });
+    let centre = match fixed {
+        Some(x) => x,
+        None => {
+            // Least squares: Σ |P_line (c − p)|² + Σ (n·(c − p))², P = I − d dᵀ.
+            let (mut a, mut b) = (DMat3::ZERO, DVec3::ZERO);
+            for c in conditions {
+                let (m, point) = match *c {
+                    Condition::OnLine { point, direction } => {
+                        let d = direction.normalize();
+                        (DMat3::IDENTITY - outer(d, d), point)
+                    }
+                    Condition::InPlane { point, normal } => {
+                        let n = normal.normalize();
+                        (outer(n, n), point)
+                    }
+                    _ => continue,
+                };
+                a += m;
+                b += m * point;
+            }
+            if a == DMat3::ZERO {
+                let n = p.len().max(1) as f64;
+                p.iter().copied().sum::<DVec3>() / n
+            } else {
+                // Regularised: consistent constraints of lower rank (one plane, parallel lines)
+                // still give a point on all of them.
+                let trace = a.x_axis.x + a.y_axis.y + a.z_axis.z;
+                (a + DMat3::from_diagonal(DVec3::splat(1e-12 * trace))).inverse() * b
+            }
+        }
+    };
+    let distance = |c: &Condition| match *c {
+        Condition::Free => 0.0,
+        Condition::Fixed(x) => (x - centre).length(),
+        Condition::OnLine { point, direction } => {
+            let d = direction.normalize();
+            let r = centre - point;
+            (r - r.dot(d) * d).length()
+        }
+        Condition::InPlane { point, normal } => (centre - point).dot(normal.normalize()).abs(),
+    };
+    conditions
+        .iter()
+        .all(|c| distance(c) <= tolerance)
+        .then_some(centre)
+}
+
+/// A unit direction t along which every condition is invariant under translation, if there is
+/// one ([`MinimalError::TranslationInvariant`]): none with a fixed vertex; otherwise a null vector
+/// of $M = \sum_{\text{lines}}(I - dd^\top) + \sum_{\text{planes}} nn^\top$ (d, n unit), since
+/// $t^\top M t = 0$ says exactly that t is parallel to every line and in every plane.
+pub(crate) fn translation_direction(conditions: &[Condition]) -> Option<DVec3> {
+    let mut m = DMat3::ZERO;
+    for c in conditions {
+        m += match *c {
+            Condition::Free => continue,
+            Condition::Fixed(_) => return None,
+            Condition::OnLine { direction, .. } => {
+                let d = direction.normalize();
+                DMat3::IDENTITY - outer(d, d)
+            }
+            Condition::InPlane { normal, .. } => {
+                let n = normal.normalize();
+                outer(n, n)
+            }
+        };
+    }
+    let size = m.x_axis.length() + m.y_axis.length() + m.z_axis.length();
+    if size == 0.0 {
+        return Some(DVec3::X);
+    }
+    // M is symmetric positive semidefinite: its null space is orthogonal to its columns. Rank 2:
+    // the largest cross product of two columns; rank 1: any vector orthogonal to the column.
+    let cols = [m.x_axis, m.y_axis, m.z_axis];
+    let cross = [
+        cols[0].cross(cols[1]),
+        cols[1].cross(cols[2]),
+        cols[2].cross(cols[0]),
+    ]
+    .into_iter()
+    .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
+    .expect("three products");
+    let t = if cross.length() > 1e-9 * size * size {
+        cross.normalize()
+    } else {
+        let col = cols
+            .into_iter()
+            .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
+            .expect("three columns");
+        col.normalize().any_orthonormal_vector()
+    };
+    ((m * t).length() <= 1e-9 * size).then_some(t)
 }
 
 /// Orthonormal basis of the admissible directions of a vertex: k = 3 (free), 2 (plane), 1
@@ -589,6 +702,12 @@ impl<'a> Run<'a> {
     ) -> Result<Self, MinimalError> {
         problem.validate()?;
         settings.validate()?;
+        if let Some(centre) = scaling_centre(&problem.conditions, &problem.initial) {
+            return Err(MinimalError::ShrinksToPoint { centre });
+        }
+        if let Some(direction) = translation_direction(&problem.conditions) {
+            return Err(MinimalError::TranslationInvariant { direction });
+        }
         let mesh = &problem.mesh;
         let m: Positions = mesh
             .vertices()
