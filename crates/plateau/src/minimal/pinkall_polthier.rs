@@ -154,23 +154,8 @@ pub(crate) fn scaling_centre(conditions: &[Condition], initial: &Positions) -> O
     let centre = match fixed {
         Some(x) => x,
         None => {
-            // Least squares: Σ |P_line (c − p)|² + Σ (n·(c − p))², P = I − d dᵀ.
-            let (mut a, mut b) = (DMat3::ZERO, DVec3::ZERO);
-            for c in conditions {
-                let (m, point) = match *c {
-                    Condition::OnLine { point, direction } => {
-                        let d = direction.normalize();
-                        (DMat3::IDENTITY - outer(d, d), point)
-                    }
-                    Condition::InPlane { point, normal } => {
-                        let n = normal.normalize();
-                        (outer(n, n), point)
-                    }
-                    _ => continue,
-                };
-                a += m;
-                b += m * point;
-            }
+            // Least squares: Σ |P_k (c − p_k)|², the normal equations A c = b.
+            let (a, b) = line_plane_system(conditions);
             if a == DMat3::ZERO {
                 let n = p.len().max(1) as f64;
                 p.iter().copied().sum::<DVec3>() / n
@@ -198,26 +183,38 @@ pub(crate) fn scaling_centre(conditions: &[Condition], initial: &Positions) -> O
         .then_some(centre)
 }
 
+/// $A = \sum_k P_k$ and $b = \sum_k P_k p_k$ over the lines and planes of `conditions`, with
+/// $P_k = I - dd^\top$ for a line through $p_k$ along the unit d and $P_k = nn^\top$ for a
+/// plane through $p_k$ with unit normal n: $|P_k(c - p_k)|$ is the distance of c from it.
+fn line_plane_system(conditions: &[Condition]) -> (DMat3, DVec3) {
+    let (mut a, mut b) = (DMat3::ZERO, DVec3::ZERO);
+    for c in conditions {
+        let (m, point) = match *c {
+            Condition::OnLine { point, direction } => {
+                let d = direction.normalize();
+                (DMat3::IDENTITY - outer(d, d), point)
+            }
+            Condition::InPlane { point, normal } => {
+                let n = normal.normalize();
+                (outer(n, n), point)
+            }
+            Condition::Free | Condition::Fixed(_) => continue,
+        };
+        a += m;
+        b += m * point;
+    }
+    (a, b)
+}
+
 /// A unit direction t along which every condition is invariant under translation, if there is
 /// one ([`MinimalError::TranslationInvariant`]): none with a fixed vertex; otherwise a null vector
 /// of $M = \sum_{\text{lines}}(I - dd^\top) + \sum_{\text{planes}} nn^\top$ (d, n unit), since
 /// $t^\top M t = 0$ says exactly that t is parallel to every line and in every plane.
 pub(crate) fn translation_direction(conditions: &[Condition]) -> Option<DVec3> {
-    let mut m = DMat3::ZERO;
-    for c in conditions {
-        m += match *c {
-            Condition::Free => continue,
-            Condition::Fixed(_) => return None,
-            Condition::OnLine { direction, .. } => {
-                let d = direction.normalize();
-                DMat3::IDENTITY - outer(d, d)
-            }
-            Condition::InPlane { normal, .. } => {
-                let n = normal.normalize();
-                outer(n, n)
-            }
-        };
+    if conditions.iter().any(|c| matches!(c, Condition::Fixed(_))) {
+        return None;
     }
+    let (m, _) = line_plane_system(conditions);
     let size = m.x_axis.length() + m.y_axis.length() + m.z_axis.length();
     if size == 0.0 {
         return Some(DVec3::X);
