@@ -531,10 +531,28 @@ fn circles_too_far_apart_for_a_catenoid_end_not_converged_with_the_neck_pinched(
         area > disks && area < disks + 0.05,
         "{area} vs two disks {disks}"
     );
-    // The gradient grew while the neck pinched: the summary says so and why that may be.
+    // The gradient grew while the neck pinched, and the area reached the least area of one disc
+    // per boundary circle, Σ|a_k| (a_k the loop's vector area, here exactly the 64-gons'):
+    // the summary says that the surface pinched into the two discs.
     assert!(r["gradient_ratio"].as_f64().unwrap() > 1.0);
     assert!(stderr.contains("grew to"), "{stderr}");
-    assert!(stderr.contains("pinching off"), "{stderr}");
+    let discs = r["separate_discs_area"].as_f64().unwrap();
+    assert!((discs - disks).abs() < 1e-13, "{discs} vs {disks}");
+    assert!(area < discs * (1.0 + 1e-6), "{area} vs {discs}");
+    assert!(
+        stderr.contains("pinched into one disc per boundary loop")
+            && stderr.contains("Goldschmidt"),
+        "{stderr}"
+    );
+    // At the example's distance 1 the catenoid exists and has less area than the discs: no
+    // such hint.
+    let near = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/problems/catenoid.toml");
+    let near_dir = dir.path().join("near");
+    let out = plateau(&["solve", s(&near), "--out", s(&near_dir), "-q"]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("pinched"));
+    let r = report(&near_dir);
+    assert!(r["area"].as_f64().unwrap() < r["separate_discs_area"].as_f64().unwrap());
 }
 
 /// The helicoid example on an `nt` × 4 grid, solved by Newton at the given volume about the

@@ -48,6 +48,9 @@ struct Setup {
     reference_area: Option<(f64, &'static str)>,
 }
 
+/// A run that did not converge and ended with at most this much more area, relatively, than one
+/// flat disc per boundary loop is reported as pinched into those discs.
+const GOLDSCHMIDT_GAP: f64 = 1e-3;
 /// A final triangle angle below this (radians, 1°) is reported as a warning after the summary.
 const NEAR_DEGENERATE_ANGLE: f64 = std::f64::consts::PI / 180.0;
 
@@ -562,6 +565,7 @@ fn report(
         })).collect::<Vec<_>>(),
         "min_angle_degrees": geometry::min_angle(mesh, &r.positions).map(f64::to_degrees),
         "non_delaunay_edges": geometry::non_delaunay_edges(mesh, &r.positions, geometry::NON_DELAUNAY_TOLERANCE).len(),
+        "separate_discs_area": (!mesh.is_closed()).then(|| geometry::boundary_vector_areas(mesh, &r.positions).iter().map(|a| a.length()).sum::<f64>()),
         "conventions": {
             "area_gradient": "∇area at a vertex (Polthier eq. 3.3/3.8), the integrated mean curvature vector of Def. 46; it scales like length",
             "conformal_energy": "E_D(F_i) − area(M_{i+1}) of the last Pinkall–Polthier step (Def. 53), ≥ 0 by Cor. 54",
@@ -570,6 +574,7 @@ fn report(
             "mean_curvature": "H = λ/2, the mean of the principal curvatures: 1/R on a round sphere of radius R, positive where the surface bulges towards its outward (face-orientation) normal",
             "max_area_gradient": "for a volume-constrained problem, max over vertices of |P(∇area − λ∇vol)|",
             "non_delaunay_edges": "interior edges whose two opposite angles sum to more than π + 1e-3 rad (a negative cotan weight, eq. 2.7): 0 on a Delaunay mesh",
+            "separate_discs_area": "Σ_k |a_k| over the boundary loops, a_k = ½ Σ p × q the vector area of loop k: the least area of one disc per loop (equal for flat discs); an area at it means the surface pinched into such discs (the Goldschmidt solution)",
             "opened_boundary_triangles": "boundary triangles removed because their interior vertex had been pressed onto their boundary edge (angle there ≥ 175°); that vertex now lies on the boundary polygon, on the edge's chord under the edge's boundary condition (fixed between two fixed vertices)",
         },
         "outputs": {
@@ -715,9 +720,31 @@ impl Logger {
         {
             eprintln!("continue with: plateau solve … --resume {}", out.display());
         }
+        // One disc per boundary loop has at least Σ|a_k| of area (a_k the loop's vector area,
+        // equality for flat discs): a run that ended there has pinched into them, whatever
+        // stopped it.
+        let loops = geometry::boundary_vector_areas(&r.mesh, &r.positions);
+        let discs: f64 = loops.iter().map(|a| a.length()).sum();
+        let pinched = !r.converged
+            && !constrained
+            && loops.len() >= 2
+            && r.final_area <= discs * (1.0 + GOLDSCHMIDT_GAP);
+        if pinched {
+            eprintln!(
+                "hint: the surface has pinched into one disc per boundary loop: its area {:.9} \
+                 is within {:.1e} of {discs:.9}, the least area of such discs (Σ|a_k|, a_k the \
+                 vector area of loop k). The boundary spans no minimal surface of the initial \
+                 surface's topology; the least area is that of the separate discs (the \
+                 Goldschmidt solution; two coaxial unit circles more than 1.3255 apart span no \
+                 catenoid)",
+                r.final_area,
+                (r.final_area - discs) / discs
+            );
+        }
         if let Some(angle) = geometry::min_angle(&r.mesh, &r.positions) {
             // (An indefinite Newton system already says that a triangle collapsed.)
             if !r.converged
+                && !pinched
                 && r.stop != minimal::StopReason::Indefinite
                 && r.gradient_ratio > 1.0
                 && angle < NEAR_DEGENERATE_ANGLE

@@ -117,6 +117,27 @@ pub fn face_areas_cotan(mesh: &SurfaceMesh, pos: &Positions) -> FaceData<f64> {
         .collect()
 }
 
+/// The vector area $a = \tfrac12\sum p \times q$ of every boundary loop, over its edges (p, q)
+/// with the surface on their left, in the order of
+/// [`SurfaceMesh::boundary_loops`](crate::mesh::SurfaceMesh::boundary_loops).
+///
+/// It depends on the loop alone: for any oriented surface S spanning the loop,
+/// $a = \int_S N\,dA$ (for a triangulated S, $\sum_T A_T N_T$), so $|a| \le \operatorname{area}(S)$,
+/// with equality exactly for a flat S. For a planar loop a is the enclosed area times the
+/// plane's normal. Summed over the loops it is the vector area of the whole surface, and
+/// $\sum_k |a_k|$ is a lower bound for the area of any surface made of one disc per loop.
+pub fn boundary_vector_areas(mesh: &SurfaceMesh, pos: &Positions) -> Vec<DVec3> {
+    mesh.boundary_loops()
+        .iter()
+        .map(|l| {
+            l.halfedges
+                .iter()
+                .map(|&h| 0.5 * pos[mesh.tail(h)].cross(pos[mesh.head(h)]))
+                .sum()
+        })
+        .collect()
+}
+
 /// Oriented volume enclosed by a closed surface, (1/6) Σ_T ⟨p, q × r⟩ (Polthier §3.2).
 ///
 /// Positive when the faces are oriented with outward normals. `None` when the surface has a
@@ -556,6 +577,41 @@ mod tests {
             ),
             None
         );
+    }
+
+    #[test]
+    fn boundary_vector_areas_sum_to_the_surface_vector_area_and_bound_the_area() {
+        // Σ_T A_T N_T = Σ_k a_k (the vector area depends on the boundary alone), exactly up to
+        // rounding; a closed surface has no loop; the unit square's loop is its area along +z.
+        for (name, m, p) in meshes() {
+            let loops = boundary_vector_areas(&m, &p);
+            assert_eq!(loops.len(), m.boundary_loops().len(), "{name}");
+            let faces: DVec3 = m
+                .faces()
+                .map(|f| {
+                    let [a, b, c] = corners(&m, &p, f);
+                    0.5 * (b - a).cross(c - a)
+                })
+                .sum();
+            let total: DVec3 = loops.iter().copied().sum();
+            assert!(
+                (faces - total).length() < 1e-14,
+                "{name}: {faces} vs {total}"
+            );
+            let bound: f64 = loops.iter().map(|a| a.length()).sum();
+            assert!(bound <= total_area(&m, &p) * (1.0 + 1e-14), "{name}");
+        }
+        let (g, gp) = test_util::grid(7, 6, 0.3, 0.0, 11);
+        let a = boundary_vector_areas(&g, &gp);
+        assert_eq!(a.len(), 1);
+        assert!(
+            (a[0] - DVec3::Z).length() < 1e-14,
+            "flat unit square: {}",
+            a[0]
+        );
+        // A lifted grid is not flat: strictly more area than its loop's vector area.
+        let (l, lp) = test_util::grid(6, 5, 0.3, 0.3, 5);
+        assert!(boundary_vector_areas(&l, &lp)[0].length() < total_area(&l, &lp) - 1e-3);
     }
 
     #[test]

@@ -1032,12 +1032,7 @@ mod tests {
         let (gm, gp) = grid(5, 4, 0.15, 0.3, 7);
         let c = DVec3::new(0.4, -0.2, 1.3);
         for (mesh, pos) in [(&tm, &tp), (&gm, &gp)] {
-            let a: DVec3 = mesh
-                .boundary_loops()
-                .iter()
-                .flat_map(|l| l.halfedges.iter())
-                .map(|&h| 0.5 * pos[mesh.tail(h)].cross(pos[mesh.head(h)]))
-                .sum();
+            let a: DVec3 = geometry::boundary_vector_areas(mesh, pos).into_iter().sum();
             let (v0, scale) = cone_volume_about(mesh, pos, DVec3::ZERO);
             let (vc, _) = cone_volume_about(mesh, pos, c);
             let expected = v0 - c.dot(a) / 3.0;
