@@ -698,6 +698,24 @@ fn a_problem_that_only_shrinks_is_an_error_for_every_minimiser() {
             Condition::Free
         }
     });
+    // A fixed vertex on no triangle holds nothing: the same sphere with one far away.
+    let n = sphere.mesh.n_vertices();
+    let triangles: Vec<[u32; 3]> = sphere
+        .mesh
+        .faces()
+        .map(|f| sphere.mesh.face_vertices(f).map(|v| v.0))
+        .collect();
+    let far = DVec3::new(10.0, 0.0, 0.0);
+    let mut with_far = sphere.positions.as_slice().to_vec();
+    with_far.push(far);
+    let mut conditions = vec![Condition::Free; n];
+    conditions.push(Condition::Fixed(far));
+    let sphere_and_far = MinimalProblem::new(
+        plateau::mesh::SurfaceMesh::from_triangles(n + 1, &triangles).unwrap(),
+        with_far.into_iter().collect(),
+        conditions,
+    )
+    .unwrap();
     let cases = [
         ("free sphere", &free_sphere, centroid),
         ("one fixed vertex", &one_fixed, lifted[pinned]),
@@ -712,6 +730,16 @@ fn a_problem_that_only_shrinks_is_an_error_for_every_minimiser() {
             ("mcf", mean_curvature_flow(p, &s, 0.1)),
         ]
     };
+    match solve_minimal(&sphere_and_far, &s) {
+        Err(MinimalError::ShrinksToPoint { centre }) => {
+            // The centroid of the surface's vertices, not of the far one.
+            assert!(
+                (centre - centroid).length() < 1e-12,
+                "{centre} vs {centroid}"
+            );
+        }
+        other => panic!("sphere and a far vertex: {:?}", other.map(|r| r.stop)),
+    }
     for (name, p, expected) in cases {
         for (method, r) in all(p) {
             match r {

@@ -139,15 +139,21 @@ impl MinimalProblem {
 /// A fixed vertex is invariant only if it is c, a line or a plane only if it passes through c,
 /// and a free vertex always. With fixed vertices c is the first of them; otherwise the
 /// least-squares point of the lines and planes (any point if there are none: the centroid of
-/// `initial`). Distances count as zero below 1e-9 of the initial surface's size.
-pub(crate) fn scaling_centre(conditions: &[Condition], initial: &Positions) -> Option<DVec3> {
+/// the surface's vertices in `initial`). Distances count as zero below 1e-9 of the initial surface's size. Unreferenced
+/// vertices (fixed, but on no triangle) hold nothing and are skipped.
+pub(crate) fn scaling_centre(
+    mesh: &SurfaceMesh,
+    conditions: &[Condition],
+    initial: &Positions,
+) -> Option<DVec3> {
+    let conditions = || referenced(mesh, conditions);
     let p = initial.as_slice();
     let (lo, hi) = p.iter().fold(
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(lo, hi), x| (lo.min(*x), hi.max(*x)),
     );
     let tolerance = 1e-9 * (hi - lo).length().max(f64::MIN_POSITIVE);
-    let fixed = conditions.iter().find_map(|c| match c {
+    let fixed = conditions().find_map(|c| match c {
         Condition::Fixed(x) => Some(*x),
         _ => None,
     });
@@ -155,10 +161,14 @@ pub(crate) fn scaling_centre(conditions: &[Condition], initial: &Positions) -> O
         Some(x) => x,
         None => {
             // Least squares: Σ |P_k (c − p_k)|², the normal equations A c = b.
-            let (a, b) = line_plane_system(conditions);
+            let (a, b) = line_plane_system(conditions());
             if a == DMat3::ZERO {
-                let n = p.len().max(1) as f64;
-                p.iter().copied().sum::<DVec3>() / n
+                let on: Vec<DVec3> = mesh
+                    .vertices()
+                    .filter(|&v| !mesh.is_unreferenced(v))
+                    .map(|v| p[v.idx()])
+                    .collect();
+                on.iter().copied().sum::<DVec3>() / on.len().max(1) as f64
             } else {
                 // Regularised: consistent constraints of lower rank (one plane, parallel lines)
                 // still give a point on all of them.
@@ -177,16 +187,25 @@ pub(crate) fn scaling_centre(conditions: &[Condition], initial: &Positions) -> O
         }
         Condition::InPlane { point, normal } => (centre - point).dot(normal.normalize()).abs(),
     };
-    conditions
-        .iter()
+    conditions()
         .all(|c| distance(c) <= tolerance)
         .then_some(centre)
+}
+
+/// The conditions of the vertices that belong to some triangle.
+fn referenced<'a>(
+    mesh: &'a SurfaceMesh,
+    conditions: &'a [Condition],
+) -> impl Iterator<Item = &'a Condition> + 'a {
+    mesh.vertices()
+        .filter(|&v| !mesh.is_unreferenced(v))
+        .map(|v| &conditions[v.idx()])
 }
 
 /// $A = \sum_k P_k$ and $b = \sum_k P_k p_k$ over the lines and planes of `conditions`, with
 /// $P_k = I - dd^\top$ for a line through $p_k$ along the unit d and $P_k = nn^\top$ for a
 /// plane through $p_k$ with unit normal n: $|P_k(c - p_k)|$ is the distance of c from it.
-fn line_plane_system(conditions: &[Condition]) -> (DMat3, DVec3) {
+fn line_plane_system<'a>(conditions: impl Iterator<Item = &'a Condition>) -> (DMat3, DVec3) {
     let (mut a, mut b) = (DMat3::ZERO, DVec3::ZERO);
     for c in conditions {
         let (m, point) = match *c {
@@ -210,11 +229,11 @@ fn line_plane_system(conditions: &[Condition]) -> (DMat3, DVec3) {
 /// one ([`MinimalError::TranslationInvariant`]): none with a fixed vertex; otherwise a null vector
 /// of $M = \sum_{\text{lines}}(I - dd^\top) + \sum_{\text{planes}} nn^\top$ (d, n unit), since
 /// $t^\top M t = 0$ says exactly that t is parallel to every line and in every plane.
-pub(crate) fn translation_direction(conditions: &[Condition]) -> Option<DVec3> {
-    if conditions.iter().any(|c| matches!(c, Condition::Fixed(_))) {
+pub(crate) fn translation_direction(mesh: &SurfaceMesh, conditions: &[Condition]) -> Option<DVec3> {
+    if referenced(mesh, conditions).any(|c| matches!(c, Condition::Fixed(_))) {
         return None;
     }
-    let (m, _) = line_plane_system(conditions);
+    let (m, _) = line_plane_system(referenced(mesh, conditions));
     let size = m.x_axis.length() + m.y_axis.length() + m.z_axis.length();
     if size == 0.0 {
         return Some(DVec3::X);
@@ -699,10 +718,10 @@ impl<'a> Run<'a> {
     ) -> Result<Self, MinimalError> {
         problem.validate()?;
         settings.validate()?;
-        if let Some(centre) = scaling_centre(&problem.conditions, &problem.initial) {
+        if let Some(centre) = scaling_centre(&problem.mesh, &problem.conditions, &problem.initial) {
             return Err(MinimalError::ShrinksToPoint { centre });
         }
-        if let Some(direction) = translation_direction(&problem.conditions) {
+        if let Some(direction) = translation_direction(&problem.mesh, &problem.conditions) {
             return Err(MinimalError::TranslationInvariant { direction });
         }
         let mesh = &problem.mesh;
