@@ -366,7 +366,8 @@ fn contract_side_edge(
 /// resumes from the current surface on the new connectivity. The result is a critical point of
 /// the area on that connectivity in the sense of Corollary 48, side vertices included, so the
 /// conjugate's sides are planar (Theorem 57.4); its smallest angle is about 20° for n = 10 … 20
-/// (10° at n = 24, 1.3° at n = 32).
+/// (17° at n = 24, 1.0° at n = 32 with the default settings, `examples/schwarz_p.rs`,
+/// 2026-12-23).
 ///
 /// The tolerance is relative to the initial grid surface's free area-gradient norm throughout;
 /// `settings.max_iterations` bounds all solves together.
