@@ -2338,6 +2338,28 @@ mod tests {
     }
 
     #[test]
+    fn progress_stalls_after_the_stall_count_without_halving_and_restarts_when_it_halves() {
+        let mut p = Progress::new(1.0);
+        // Rises and falls above half of 1 never restart the count.
+        for k in 1..STALL_ITERATIONS {
+            let ratio = if k % 2 == 0 { 3.0 } else { 0.51 };
+            assert!(!p.stalled_after(ratio), "{k}");
+        }
+        assert!(p.stalled_after(0.9));
+        // Halving restarts it from the new ratio: 0.5 of 1, then 0.25 of that.
+        let mut p = Progress::new(1.0);
+        for _ in 0..STALL_ITERATIONS - 1 {
+            assert!(!p.stalled_after(0.8));
+        }
+        assert!(!p.stalled_after(0.5));
+        for _ in 0..STALL_ITERATIONS - 1 {
+            assert!(!p.stalled_after(0.26));
+        }
+        assert!(p.stalled_after(0.3));
+        assert!(!Progress::new(1.0).stalled_after(0.2));
+    }
+
+    #[test]
     fn degenerate_hessian_is_an_error() {
         let (g, mut gp) = test_util::grid(2, 2, 0.0, 0.0, 1);
         let [a, b, _] = g.face_vertices(crate::mesh::FaceId(0));
