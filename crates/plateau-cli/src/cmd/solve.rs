@@ -51,6 +51,13 @@ struct Setup {
 /// A run that did not converge and ended with at most this much more area, relatively, than one
 /// flat disc per boundary loop is reported as pinched into those discs.
 const GOLDSCHMIDT_GAP: f64 = 1e-3;
+/// The number of boundary loops and Σ_k |a_k| over them (`geometry::boundary_vector_areas`):
+/// the least area of one disc per loop, reached by flat discs.
+fn separate_discs(mesh: &SurfaceMesh, pos: &Positions) -> (usize, f64) {
+    let loops = geometry::boundary_vector_areas(mesh, pos);
+    (loops.len(), loops.iter().map(|a| a.length()).sum())
+}
+
 /// A final triangle angle below this (radians, 1°) is reported as a warning after the summary.
 const NEAR_DEGENERATE_ANGLE: f64 = std::f64::consts::PI / 180.0;
 
@@ -565,7 +572,7 @@ fn report(
         })).collect::<Vec<_>>(),
         "min_angle_degrees": geometry::min_angle(mesh, &r.positions).map(f64::to_degrees),
         "non_delaunay_edges": geometry::non_delaunay_edges(mesh, &r.positions, geometry::NON_DELAUNAY_TOLERANCE).len(),
-        "separate_discs_area": (!mesh.is_closed()).then(|| geometry::boundary_vector_areas(mesh, &r.positions).iter().map(|a| a.length()).sum::<f64>()),
+        "separate_discs_area": (!mesh.is_closed()).then(|| separate_discs(mesh, &r.positions).1),
         "conventions": {
             "area_gradient": "∇area at a vertex (Polthier eq. 3.3/3.8), the integrated mean curvature vector of Def. 46; it scales like length",
             "conformal_energy": "E_D(F_i) − area(M_{i+1}) of the last Pinkall–Polthier step (Def. 53), ≥ 0 by Cor. 54",
@@ -723,11 +730,10 @@ impl Logger {
         // One disc per boundary loop has at least Σ|a_k| of area (a_k the loop's vector area,
         // equality for flat discs): a run that ended there has pinched into them, whatever
         // stopped it.
-        let loops = geometry::boundary_vector_areas(&r.mesh, &r.positions);
-        let discs: f64 = loops.iter().map(|a| a.length()).sum();
+        let (loops, discs) = separate_discs(&r.mesh, &r.positions);
         let pinched = !r.converged
             && !constrained
-            && loops.len() >= 2
+            && loops >= 2
             && r.final_area <= discs * (1.0 + GOLDSCHMIDT_GAP);
         if pinched {
             eprintln!(

@@ -139,8 +139,9 @@ impl MinimalProblem {
 /// A fixed vertex is invariant only if it is c, a line or a plane only if it passes through c,
 /// and a free vertex always. With fixed vertices c is the first of them; otherwise the
 /// least-squares point of the lines and planes (any point if there are none: the centroid of
-/// the surface's vertices in `initial`). Distances count as zero below 1e-9 of the initial surface's size. Unreferenced
-/// vertices (fixed, but on no triangle) hold nothing and are skipped.
+/// the surface's vertices in `initial`). Distances count as zero below 1e-9 of the initial
+/// surface's size. Unreferenced vertices (fixed, but on no triangle) hold nothing and are
+/// skipped.
 pub(crate) fn scaling_centre(
     mesh: &SurfaceMesh,
     conditions: &[Condition],
@@ -177,15 +178,10 @@ pub(crate) fn scaling_centre(
             }
         }
     };
-    let distance = |c: &Condition| match *c {
-        Condition::Free => 0.0,
-        Condition::Fixed(x) => (x - centre).length(),
-        Condition::OnLine { point, direction } => {
-            let d = direction.normalize();
-            let r = centre - point;
-            (r - r.dot(d) * d).length()
-        }
-        Condition::InPlane { point, normal } => (centre - point).dot(normal.normalize()).abs(),
+    let distance = |c: &Condition| match (*c, projector(c)) {
+        (Condition::Fixed(x), _) => (x - centre).length(),
+        (_, Some((m, point))) => (m * (centre - point)).length(),
+        _ => 0.0,
     };
     conditions()
         .all(|c| distance(c) <= tolerance)
@@ -202,27 +198,31 @@ fn referenced<'a>(
         .map(|v| &conditions[v.idx()])
 }
 
-/// $A = \sum_k P_k$ and $b = \sum_k P_k p_k$ over the lines and planes of `conditions`, with
-/// $P_k = I - dd^\top$ for a line through $p_k$ along the unit d and $P_k = nn^\top$ for a
-/// plane through $p_k$ with unit normal n: $|P_k(c - p_k)|$ is the distance of c from it.
-fn line_plane_system<'a>(conditions: impl Iterator<Item = &'a Condition>) -> (DMat3, DVec3) {
-    let (mut a, mut b) = (DMat3::ZERO, DVec3::ZERO);
-    for c in conditions {
-        let (m, point) = match *c {
-            Condition::OnLine { point, direction } => {
-                let d = direction.normalize();
-                (DMat3::IDENTITY - outer(d, d), point)
-            }
-            Condition::InPlane { point, normal } => {
-                let n = normal.normalize();
-                (outer(n, n), point)
-            }
-            Condition::Free | Condition::Fixed(_) => continue,
-        };
-        a += m;
-        b += m * point;
+/// For a line or a plane through p, the projector P with $|P(c - p)|$ the distance of c from it
+/// ($I - dd^\top$ for the unit direction d of a line, $nn^\top$ for the unit normal n of a
+/// plane) and p; `None` for a free or fixed vertex.
+fn projector(c: &Condition) -> Option<(DMat3, DVec3)> {
+    match *c {
+        Condition::OnLine { point, direction } => {
+            let d = direction.normalize();
+            Some((DMat3::IDENTITY - outer(d, d), point))
+        }
+        Condition::InPlane { point, normal } => {
+            let n = normal.normalize();
+            Some((outer(n, n), point))
+        }
+        Condition::Free | Condition::Fixed(_) => None,
     }
-    (a, b)
+}
+
+/// $A = \sum_k P_k$ and $b = \sum_k P_k p_k$ over the lines and planes of `conditions`
+/// ([`projector`]): the normal equations $Ac = b$ of the point nearest to all of them.
+fn line_plane_system<'a>(conditions: impl Iterator<Item = &'a Condition>) -> (DMat3, DVec3) {
+    conditions
+        .filter_map(projector)
+        .fold((DMat3::ZERO, DVec3::ZERO), |(a, b), (m, point)| {
+            (a + m, b + m * point)
+        })
 }
 
 /// A unit direction t along which every condition is invariant under translation, if there is
