@@ -126,13 +126,18 @@ pub enum Command {
     /// Export a mesh as a self-contained interactive HTML viewer (WebGL, no network access).
     #[command(after_help = "Example:\n  plateau export catenoid.obj --html catenoid.html")]
     Export(ExportArgs),
-    /// Morse index of a discrete minimal surface (boundary fixed): negative eigenvalues of the
-    /// second variation of area along normal variations, and its lowest eigenvalues.
+    /// Morse index of a discrete minimal surface under its boundary conditions (boundary fixed,
+    /// or free in mirror planes and along lines): negative eigenvalues of the second variation
+    /// of area along normal variations, and its lowest eigenvalues.
     #[command(
         after_help = "The surface should be critical (e.g. the output of `plateau solve`): the report gives\n\
-        the largest area gradient over free vertices. Eigenvalues are those of H_N u = λ M u with\n\
-        H_N = Nᵀ(∂²area)N on interior vertices and M the lumped mass (units 1/length²).\n\
-        Example:\n  plateau solve --out out && plateau index out/surface.obj --k 6 --json"
+        the largest admissible area gradient over the unfixed vertices. Eigenvalues are those of\n\
+        H_N u = λ M u with H_N = Nᵀ(∂²area)N and M the lumped mass (units 1/length²). A boundary\n\
+        vertex in a --plane is varied along its normal's part in the plane (Neumann where the surface\n\
+        meets the plane orthogonally); one on a --line in the surface is held (its motion is tangential).\n\
+        `plateau solve --index` computes the same under the problem file's conditions.\n\
+        Examples:\n  plateau solve --out out && plateau index out/surface.obj --k 6 --json\n  \
+        plateau solve examples/problems/half-catenoid.toml -o half && plateau index half/surface.obj --plane 0,0,1,0"
     )]
     Index(IndexArgs),
     /// Run a convergence experiment (Wardetzky's theory measured): table, rates, checks, plot.
@@ -195,6 +200,12 @@ pub struct SolveArgs {
     /// count on from that run.
     #[arg(long, value_name = "DIR")]
     pub resume: Option<PathBuf>,
+    /// After a converged solve, also compute the Morse index under the problem's boundary
+    /// conditions and the K lowest eigenvalues of the second variation (report.json
+    /// `morse_index`, as `plateau index`); `--index` alone reports 6.
+    #[arg(long, value_name = "K", num_args = 0..=1, require_equals = true, default_missing_value = "6",
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
+    pub index: Option<usize>,
 }
 
 #[derive(Args, Debug)]
@@ -283,6 +294,17 @@ pub struct InfoArgs {
 pub struct IndexArgs {
     /// Mesh file of a discrete minimal surface with boundary.
     pub mesh: PathBuf,
+    /// A mirror plane NX·x + NY·y + NZ·z = D: the boundary vertices in it are free to move in it
+    /// (a free boundary, Definition 47) instead of fixed (repeatable).
+    #[arg(long, value_name = "NX,NY,NZ,D", allow_hyphen_values = true)]
+    pub plane: Vec<String>,
+    /// A straight line through two points: the boundary vertices on it are free to slide along
+    /// it (repeatable).
+    #[arg(long, value_name = "X0,Y0,Z0,X1,Y1,Z1", allow_hyphen_values = true)]
+    pub line: Vec<String>,
+    /// How close to a plane or line a boundary vertex must be, in mean edge lengths.
+    #[arg(long, value_name = "REL", default_value_t = 1e-6)]
+    pub tolerance: f64,
     /// Number of lowest eigenvalues to report.
     #[arg(long, default_value_t = 6, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
     pub k: usize,

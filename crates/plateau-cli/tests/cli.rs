@@ -623,6 +623,87 @@ fn index_of_a_flat_disk_is_zero_with_the_dirichlet_spectrum_of_the_disk() {
     assert_eq!(r["free_vertices"], 91);
 }
 
+fn lowest_of(r: &serde_json::Value) -> Vec<f64> {
+    r["lowest"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no eigenvalues: {r}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn index_under_a_mirror_plane_is_the_even_half_of_the_reflected_surface() {
+    // The half catenoid of the examples, free on its mirror plane z = 0. Its solution reflected
+    // in z = 0 (`plateau extend`) is exactly symmetric, and its spectrum with the boundary fixed
+    // splits into the even eigenvalues (the half free in the plane: Neumann) and the odd ones
+    // (the half fixed on the plane: Dirichlet). `solve --index` and `index --plane` agree.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("half");
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/problems/half-catenoid.toml"
+    );
+    let o = out.to_str().unwrap();
+    let stderr = ok_stderr(&["solve", example, "--out", o, "--index=10"]);
+    assert!(
+        stderr.contains("Morse index 0 (512 varied vertices, 0 held)"),
+        "{stderr}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let solved = &report["morse_index"];
+    assert_eq!(solved["index"], 0, "{solved}");
+    assert!(report["timings"]["index"].as_f64().is_some());
+    let half = out.join("surface.obj");
+    let h = half.to_str().unwrap();
+    let json = |args: &[&str]| -> serde_json::Value {
+        serde_json::from_str(&ok(&[&["index", "--json", "--k", "10"], args].concat())).unwrap()
+    };
+    let even = json(&[h, "--plane", "0,0,1,0"]);
+    assert_eq!(lowest_of(&even), lowest_of(solved));
+    assert_eq!(
+        (&even["free_vertices"], &even["held_vertices"]),
+        (&512.into(), &0.into())
+    );
+    let odd = json(&[h]);
+    assert_eq!(odd["free_vertices"], 448);
+    let whole = dir.path().join("whole.obj");
+    ok(&[
+        "extend",
+        h,
+        "--reflect",
+        "0,0,1,0",
+        "-o",
+        whole.to_str().unwrap(),
+    ]);
+    let full = lowest_of(&json(&[whole.to_str().unwrap()]));
+    let mut both: Vec<f64> = lowest_of(&even)
+        .into_iter()
+        .chain(lowest_of(&odd))
+        .collect();
+    both.sort_by(f64::total_cmp);
+    for (a, b) in both.iter().zip(&full) {
+        assert!((a - b).abs() <= 1e-8 * b, "halves {both:?}, whole {full:?}");
+    }
+    // The first odd eigenvalue is among the whole's lowest ten: both halves contribute.
+    assert!(lowest_of(&odd)[0] <= full[9] * (1.0 + 1e-8), "{full:?}");
+    // Bad planes and volume constraints are refused.
+    let e = plateau(&["index", h, "--plane", "0,0,1"]);
+    assert_eq!(e.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&e.stderr).contains("--plane 0,0,1: needs 4 numbers, got 3"));
+    let e = plateau(&["index", h, "--plane", "0,0,1,5"]);
+    assert_eq!(e.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&e.stderr).contains("no boundary vertex lies within"));
+    let bubble = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/problems/cmc-bubble.toml"
+    );
+    let e = plateau(&["solve", bubble, "--out", o, "--index"]);
+    assert_eq!(e.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&e.stderr).contains("volume-preserving variations"));
+}
+
 #[test]
 fn solve_warns_about_a_near_degenerate_triangle_in_its_result() {
     // A planar unit square on a 2 × 2 grid with the centre vertex pushed to (0.5, 1e-3), next

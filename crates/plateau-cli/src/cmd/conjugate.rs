@@ -32,14 +32,7 @@ fn conjugate_of(
 const SYMMETRY_TOLERANCE: f64 = 1e-8;
 
 fn parse_plane(s: &str) -> anyhow::Result<Plane> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("--mirror-plane {s}: not a list of numbers"))?;
-    let [nx, ny, nz, d] = v[..] else {
-        anyhow::bail!("--mirror-plane {s}: needs four numbers NX,NY,NZ,D");
-    };
+    let [nx, ny, nz, d] = super::parse_numbers("--mirror-plane", s)?;
     Ok(Plane::new(DVec3::new(nx, ny, nz), d)?)
 }
 

@@ -1,20 +1,60 @@
-//! `plateau index`: the Morse index of a discrete minimal surface under fixed boundary — the
-//! number of negative eigenvalues of the second variation of area restricted to normal
-//! variations of the interior vertices — and the lowest eigenvalues of that second variation.
+//! `plateau index`: the Morse index of a discrete minimal surface under its boundary conditions —
+//! the number of negative eigenvalues of the second variation of area restricted to normal
+//! variations — and the lowest eigenvalues of that second variation.
 
 use std::io::Write;
 use std::process::ExitCode;
 
 use anyhow::Context;
+use plateau::geometry::symmetry::{Line, Plane};
+use plateau::geometry::DVec3;
 use plateau::io;
-use plateau::minimal::{morse_index, IndexOptions};
+use plateau::minimal::{morse_index, symmetry_conditions, IndexOptions};
 
+use super::parse_numbers;
 use crate::args::IndexArgs;
 
 pub fn run(a: &IndexArgs) -> anyhow::Result<ExitCode> {
     let m = io::load(&a.mesh, a.format).context("cannot load the surface")?;
+    let planes = a
+        .plane
+        .iter()
+        .map(|s| {
+            let [nx, ny, nz, d] = parse_numbers("--plane", s)?;
+            Plane::new(DVec3::new(nx, ny, nz), d).with_context(|| format!("--plane {s}"))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let lines = a
+        .line
+        .iter()
+        .map(|s| {
+            let [x0, y0, z0, x1, y1, z1] = parse_numbers("--line", s)?;
+            Line::through(DVec3::new(x0, y0, z0), DVec3::new(x1, y1, z1))
+                .with_context(|| format!("--line {s}"))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    if !(a.tolerance.is_finite() && a.tolerance >= 0.0) {
+        anyhow::bail!("--tolerance {} must be a finite number ≥ 0", a.tolerance);
+    }
+    let conditions = (!planes.is_empty() || !lines.is_empty())
+        .then(|| symmetry_conditions(&m.mesh, &m.positions, &planes, &lines, a.tolerance));
+    let on_each = |count: &dyn Fn(&plateau::linalg::Condition) -> bool| {
+        conditions
+            .as_ref()
+            .map_or(0, |c| c.iter().filter(|c| count(c)).count())
+    };
+    let in_planes = on_each(&|c| matches!(c, plateau::linalg::Condition::InPlane { .. }));
+    let on_lines = on_each(&|c| matches!(c, plateau::linalg::Condition::OnLine { .. }));
+    if let (Some(_), 0, 0) = (&conditions, in_planes, on_lines) {
+        anyhow::bail!(
+            "no boundary vertex lies within {} mean edge lengths of the given planes and lines \
+             (a vertex on two of them is fixed)",
+            a.tolerance
+        );
+    }
     let options = IndexOptions {
         k: a.k,
+        conditions,
         ..Default::default()
     };
     let r = morse_index(&m.mesh, &m.positions, &options)
@@ -25,9 +65,18 @@ pub fn run(a: &IndexArgs) -> anyhow::Result<ExitCode> {
         writeln!(out)?;
     } else {
         writeln!(out, "Morse index: {}", r.index)?;
+        let conditions = if options.conditions.is_some() {
+            format!(
+                "{in_planes} boundary vertices in a plane, {on_lines} on a line, {} of them held; \
+                 the rest of the boundary fixed",
+                r.held_vertices
+            )
+        } else {
+            "boundary fixed".into()
+        };
         writeln!(
             out,
-            "free vertices: {} (boundary fixed); normal variations, lumped mass",
+            "varied vertices: {} ({conditions}); normal variations, lumped mass",
             r.free_vertices
         )?;
         let values: Vec<String> = r.lowest.iter().map(|v| format!("{v:.6e}")).collect();

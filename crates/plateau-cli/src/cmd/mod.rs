@@ -20,6 +20,17 @@ mod plot;
 mod render;
 mod solve;
 
+/// The N comma-separated numbers of a `flag`'s value, e.g. a plane NX,NY,NZ,D.
+pub(crate) fn parse_numbers<const N: usize>(flag: &str, s: &str) -> anyhow::Result<[f64; N]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("{flag} {s}: not a list of numbers"))?;
+    <[f64; N]>::try_from(v)
+        .map_err(|v| anyhow::anyhow!("{flag} {s}: needs {N} numbers, got {}", v.len()))
+}
+
 pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Solve(a) => solve::run(&a),

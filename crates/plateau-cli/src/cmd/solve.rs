@@ -75,6 +75,13 @@ fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
             (p, base, Some(path.display().to_string()))
         }
     };
+    if let (Some(v), Some(_)) = (problem.constraint.volume, a.index) {
+        anyhow::bail!(
+            "--index with constraint.volume = {v}: the Morse index of a volume-constrained \
+             surface needs the second variation restricted to volume-preserving variations, \
+             which plateau does not compute (it computes the index of area minimisers)"
+        );
+    }
     let method = match &a.method {
         Some(name) => Method::from_name(name).with_context(|| {
             format!(
@@ -367,6 +374,9 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
     plot?;
     page.transpose()?;
     let t_output = t0.elapsed().as_secs_f64() - t_setup - t_solve;
+    let t_index = Instant::now();
+    let index = a.index.map(|k| morse_index_of(&result, k));
+    let t_index = t_index.elapsed().as_secs_f64();
 
     let mut report = report(
         &setup,
@@ -377,6 +387,16 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
         [t_setup, t_solve, t_output],
     );
     report["state"] = json!("final");
+    if let Some(index) = &index {
+        report["morse_index"] = match index {
+            Ok(Some(m)) => serde_json::to_value(m)?,
+            Ok(None) => {
+                json!({ "skipped": "the run did not converge: the surface is not critical" })
+            }
+            Err(e) => json!({ "error": format!("{e:#}") }),
+        };
+        report["timings"]["index"] = json!(t_index);
+    }
     report["resumed_from"] = json!(resumed.as_ref().map(|r| r.dir.display().to_string()));
     io::write_atomic(
         &out.join("report.json"),
@@ -398,11 +418,48 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
             c.multiplier
         );
     }
+    match &index {
+        Some(Ok(Some(m))) if !a.quiet => eprintln!("{}", index_summary(m)),
+        Some(Ok(None)) if !a.quiet => {
+            eprintln!("Morse index not computed: the run did not converge")
+        }
+        Some(Err(e)) => {
+            eprintln!("plateau: the Morse index could not be computed: {e:#}");
+            return Ok(ExitCode::from(2));
+        }
+        _ => {}
+    }
     Ok(if result.converged {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The Morse index of a converged result under its final boundary conditions (which opened
+/// boundary triangles may have changed); `None` if the run did not converge.
+fn morse_index_of(r: &MinimalResult, k: usize) -> anyhow::Result<Option<minimal::MorseIndex>> {
+    if !r.converged {
+        return Ok(None);
+    }
+    let options = minimal::IndexOptions {
+        k,
+        conditions: Some(r.conditions.clone()),
+        ..Default::default()
+    };
+    Ok(Some(minimal::morse_index(&r.mesh, &r.positions, &options)?))
+}
+
+/// One line for stderr: the index and the lowest eigenvalues.
+pub(crate) fn index_summary(m: &minimal::MorseIndex) -> String {
+    let values: Vec<String> = m.lowest.iter().map(|v| format!("{v:.6e}")).collect();
+    format!(
+        "Morse index {} ({} varied vertices, {} held); lowest eigenvalues (1/length²): {}",
+        m.index,
+        m.free_vertices,
+        m.held_vertices,
+        values.join(", ")
+    )
 }
 
 /// Work running on a scoped thread, or already done if no thread could be started.

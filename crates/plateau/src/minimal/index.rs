@@ -21,6 +21,21 @@
 //! operator $-\Delta - |A|^2$ with Dirichlet conditions, so its eigenvalues have units of
 //! 1/length² and converge under refinement (on the unit disk, to $j_{0,1}^2 \approx 5.783$).
 //!
+//! **Boundary conditions** (Definition 47). A vertex is varied along the part of its normal
+//! that its condition admits, $P_i N_i/|P_i N_i|$ with $P_i$ the projector onto the admissible
+//! directions: $N_i$ itself at a free vertex, nothing at a fixed one, the projection onto the
+//! plane at a vertex free in a mirror plane, onto the line at a vertex sliding along a line.
+//! Each such path $x_i + t\,\varphi_i P_iN_i/|P_iN_i|$ stays admissible, and at a critical point
+//! the admissible part of the gradient vanishes, so the quadratic form is again the exact second
+//! derivative of the discrete area along it. Where the admitted part is short,
+//! $|P_i N_i| < \tfrac12$ — a straight boundary line lying in the surface, along which the
+//! vertices can only slide tangentially — the vertex is *held* ($\varphi_i = 0$), as the smooth
+//! normal variations vanish on such a line. A surface meeting its mirror plane orthogonally
+//! (the free-boundary condition) has $|P_iN_i| \approx 1$ there: the variation is the normal
+//! one, and by symmetry the spectrum with the plane condition is exactly the part of the
+//! reflected surface's spectrum that is even under the reflection (Neumann), the one with the
+//! boundary fixed its odd part (Dirichlet).
+//!
 //! **Index.** The Morse index is the number of negative eigenvalues of $H_N$, read off an
 //! $LDL^\top$ factorisation by Sylvester's law of inertia; the lowest eigenvalues are computed by
 //! the shift-invert eigensolver with a shift below the spectrum found by bisection on Cholesky
@@ -31,11 +46,13 @@ use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
 use super::mean_curvature::{check_positions, vertex_normals};
 use super::newton::area_hessian;
+use super::pinkall_polthier::free_gradient_norm;
 use super::MinimalError;
 use crate::fem::p1_mass_lumped;
+use crate::geometry::symmetry::{mean_edge_length, Line, Plane};
 use crate::geometry::{self, Positions};
 use crate::linalg::{
-    eigs_shift_invert, Cholesky, CholeskyOptions, EigenOptions, Ldlt, Mass, SolveError,
+    eigs_shift_invert, Cholesky, CholeskyOptions, Condition, EigenOptions, Ldlt, Mass, SolveError,
     SymbolicCholesky,
 };
 use crate::mesh::{SurfaceMesh, VertexId};
@@ -44,11 +61,13 @@ use crate::mesh::{SurfaceMesh, VertexId};
 #[derive(Clone, Debug, PartialEq)]
 pub struct IndexOptions {
     /// How many of the lowest eigenvalues of $H_N u = \lambda M u$ to report (≥ 1; fewer when
-    /// there are fewer free vertices).
+    /// there are fewer varied vertices).
     pub k: usize,
-    /// The vertices held fixed; `None` fixes the boundary vertices (the Plateau problem's
-    /// condition).
-    pub fixed: Option<Vec<VertexId>>,
+    /// The boundary conditions of Definition 47, one per vertex (the solver's
+    /// [`MinimalProblem::conditions`](super::MinimalProblem)); `None` fixes the boundary
+    /// vertices and leaves the others free (the Plateau problem's condition). See the module
+    /// docs for the variation each condition admits.
+    pub conditions: Option<Vec<Condition>>,
     /// Backward error of the reported eigenpairs (see [`crate::linalg::eigen`]).
     pub tolerance: f64,
 }
@@ -58,29 +77,35 @@ impl Default for IndexOptions {
     fn default() -> Self {
         IndexOptions {
             k: 6,
-            fixed: None,
+            conditions: None,
             tolerance: 1e-10,
         }
     }
 }
 
-/// The Morse index of a discrete critical surface under fixed-vertex conditions (module docs).
+/// The Morse index of a discrete critical surface under its boundary conditions (module docs).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct MorseIndex {
-    /// Number of negative eigenvalues of the normal Hessian $H_N$ on the free vertices.
+    /// Number of negative eigenvalues of the normal Hessian $H_N$ on the varied vertices.
     pub index: usize,
     /// The lowest eigenvalues of $H_N u = \lambda M u$ (lumped mass), ascending; units
     /// 1/length².
     pub lowest: Vec<f64>,
     /// Backward error of each reported eigenpair.
     pub residuals: Vec<f64>,
-    /// Number of free vertices (the dimension of $H_N$).
+    /// Number of varied vertices (the dimension of $H_N$): free ones, and constrained ones
+    /// whose condition admits a normal variation (module docs).
     pub free_vertices: usize,
+    /// Number of constrained, unfixed vertices held because their condition admits only
+    /// tangential motion ($|P_iN_i| < \tfrac12$, module docs): e.g. vertices sliding along a
+    /// straight boundary line of the surface.
+    pub held_vertices: usize,
     /// $\min|D_{ii}|/\max|D_{ii}|$ of the $LDL^\top$ factorisation the index was read from: a
     /// tiny value means a nearly zero eigenvalue (a degenerate critical point).
     pub pivot_ratio: f64,
-    /// Largest area gradient norm (Polthier eq. (3.3)) over the free vertices: the surface is
-    /// critical when this is at round-off level, and only then is the index meaningful.
+    /// Largest norm of the admissible part of the area gradient (Polthier eq. (3.3)) over the
+    /// unfixed vertices, the solver's convergence measure: the surface is critical when this is
+    /// at round-off level, and only then is the index meaningful.
     pub max_free_gradient: f64,
 }
 
@@ -98,24 +123,55 @@ pub fn normal_area_hessian(
     free: &[VertexId],
 ) -> Result<SparseColMat<usize, f64>, MinimalError> {
     check_positions(mesh, pos)?;
-    let hessian = area_hessian(mesh, pos)?;
     let normals = vertex_normals(mesh, pos)?;
+    let mut directions = Vec::with_capacity(free.len());
+    for &v in free {
+        if v.idx() >= mesh.n_vertices() {
+            return Err(invalid_vertex(
+                v,
+                "must be a vertex of the mesh, listed once",
+            ));
+        }
+        if normals[v] == geometry::DVec3::ZERO {
+            return Err(no_normal(v));
+        }
+        directions.push(normals[v]);
+    }
+    directional_area_hessian(mesh, pos, free, &directions)
+}
+
+fn invalid_vertex(v: VertexId, reason: &'static str) -> MinimalError {
+    MinimalError::InvalidSetting {
+        name: "free vertex",
+        value: v.idx() as f64,
+        reason,
+    }
+}
+
+fn no_normal(v: VertexId) -> MinimalError {
+    invalid_vertex(
+        v,
+        "has no vertex normal (belongs to no triangle, or its normals cancel)",
+    )
+}
+
+/// $d_i^\top\,\partial^2\operatorname{area}/\partial x_i\partial x_j\,d_j$ on the `free`
+/// vertices with one direction $d_i$ each (lower triangle and diagonal, in the order of `free`).
+fn directional_area_hessian(
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+    free: &[VertexId],
+    directions: &[geometry::DVec3],
+) -> Result<SparseColMat<usize, f64>, MinimalError> {
+    let hessian = area_hessian(mesh, pos)?;
     let n = mesh.n_vertices();
     let mut slot = vec![usize::MAX; n];
     for (c, &v) in free.iter().enumerate() {
         if v.idx() >= n || slot[v.idx()] != usize::MAX {
-            return Err(MinimalError::InvalidSetting {
-                name: "free vertex",
-                value: v.idx() as f64,
-                reason: "must be a vertex of the mesh, listed once",
-            });
-        }
-        if normals[v] == geometry::DVec3::ZERO {
-            return Err(MinimalError::InvalidSetting {
-                name: "free vertex",
-                value: v.idx() as f64,
-                reason: "has no vertex normal (belongs to no triangle, or its normals cancel)",
-            });
+            return Err(invalid_vertex(
+                v,
+                "must be a vertex of the mesh, listed once",
+            ));
         }
         slot[v.idx()] = c;
     }
@@ -123,13 +179,10 @@ pub fn normal_area_hessian(
     let mut row_idx = Vec::new();
     let mut values = Vec::new();
     let mut column: Vec<(usize, f64)> = Vec::new();
-    for &vj in free {
-        let cj = slot[vj.idx()];
+    for (cj, &vj) in free.iter().enumerate() {
         column.clear();
-        let nj = normals[vj];
-        let diag = hessian
-            .block(vj, vj)
-            .map_or(0.0, |b| normals[vj].dot(b * nj));
+        let dj = directions[cj];
+        let diag = hessian.block(vj, vj).map_or(0.0, |b| dj.dot(b * dj));
         column.push((cj, diag));
         for vi in mesh.vertex_neighbors(vj) {
             let ci = slot[vi.idx()];
@@ -137,7 +190,7 @@ pub fn normal_area_hessian(
                 continue;
             }
             if let Some(b) = hessian.block(vi, vj) {
-                column.push((ci, normals[vi].dot(b * nj)));
+                column.push((ci, directions[ci].dot(b * dj)));
             }
         }
         column.sort_unstable_by_key(|e| e.0);
@@ -153,11 +206,78 @@ pub fn normal_area_hessian(
     Ok(SparseColMat::new(symbolic, values))
 }
 
+/// Below this length of the admitted part $P_iN_i$ of a constrained vertex's unit normal the
+/// vertex is held (module docs): 0 for a line in the surface, ≈ 1 for a mirror plane met
+/// orthogonally.
+const HELD_BELOW: f64 = 0.5;
+
+/// The direction along which a vertex with condition `c` and unit normal `n` is varied: $P n/|Pn|$
+/// (module docs); `None` for a fixed vertex and a held one.
+fn variation_direction(c: &Condition, n: geometry::DVec3) -> Option<geometry::DVec3> {
+    let admitted = match *c {
+        Condition::Free => return Some(n),
+        Condition::Fixed(_) => return None,
+        Condition::OnLine { direction, .. } => {
+            let d = direction.normalize();
+            d * n.dot(d)
+        }
+        Condition::InPlane { normal, .. } => {
+            let m = normal.normalize();
+            n - m * n.dot(m)
+        }
+    };
+    let length = admitted.length();
+    (length >= HELD_BELOW).then(|| admitted / length)
+}
+
+/// Boundary conditions for [`morse_index`] from mirror planes and straight lines of a surface's
+/// boundary (Definition 47): a boundary vertex within `tolerance` mean edge lengths of one of the
+/// `planes` is free in that plane, of one of the `lines` free along it, of several (a corner) or
+/// none fixed; interior vertices are free.
+pub fn symmetry_conditions(
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+    planes: &[Plane],
+    lines: &[Line],
+    tolerance: f64,
+) -> Vec<Condition> {
+    let tol = tolerance * mean_edge_length(mesh, pos);
+    mesh.vertices()
+        .map(|v| {
+            let p = pos[v];
+            if !mesh.is_boundary_vertex(v) {
+                return Condition::Free;
+            }
+            let on_planes = planes
+                .iter()
+                .filter(|q| q.signed_distance(p).abs() <= tol)
+                .map(|q| Condition::InPlane {
+                    point: q.point,
+                    normal: q.normal,
+                });
+            let on_lines =
+                lines
+                    .iter()
+                    .filter(|l| l.distance(p) <= tol)
+                    .map(|l| Condition::OnLine {
+                        point: l.point,
+                        direction: l.direction,
+                    });
+            let mut on = on_planes.chain(on_lines);
+            match (on.next(), on.next()) {
+                (Some(c), None) => c,
+                _ => Condition::Fixed(p),
+            }
+        })
+        .collect()
+}
+
 /// The Morse index and the lowest eigenvalues of the second variation of discrete area at
-/// `pos`, restricted to normal variations of the free vertices (module docs).
+/// `pos`, restricted to the normal variations that `options.conditions` admit (module docs).
 ///
 /// # Errors
-/// As [`normal_area_hessian`]; [`MinimalError::InvalidSetting`] for `k = 0` or no free vertex;
+/// As [`normal_area_hessian`]; [`MinimalError::DimensionMismatch`] for a condition list of the
+/// wrong length; [`MinimalError::InvalidSetting`] for `k = 0` or no varied vertex;
 /// [`crate::Error::Solve`] with [`SolveError::Singular`] when $H_N$ is singular to working
 /// precision (a degenerate critical point); [`crate::Error::Eigen`] if the eigensolver fails.
 pub fn morse_index(
@@ -174,45 +294,63 @@ pub fn morse_index(
         }
         .into());
     }
-    let mut is_fixed = vec![false; mesh.n_vertices()];
-    match &options.fixed {
-        None => {
-            for v in mesh.vertices() {
-                is_fixed[v.idx()] = mesh.is_boundary_vertex(v);
+    let n = mesh.n_vertices();
+    let boundary_fixed: Vec<Condition>;
+    let conditions = match &options.conditions {
+        Some(c) if c.len() != n => {
+            return Err(MinimalError::DimensionMismatch {
+                what: "conditions",
+                expected: n,
+                got: c.len(),
             }
+            .into());
         }
-        Some(list) => {
-            for v in list {
-                if v.idx() >= mesh.n_vertices() {
-                    return Err(MinimalError::InvalidSetting {
-                        name: "fixed vertex",
-                        value: v.idx() as f64,
-                        reason: "must be a vertex of the mesh",
+        Some(c) => c.as_slice(),
+        None => {
+            boundary_fixed = mesh
+                .vertices()
+                .map(|v| {
+                    if mesh.is_boundary_vertex(v) {
+                        Condition::Fixed(pos[v])
+                    } else {
+                        Condition::Free
                     }
-                    .into());
-                }
-                is_fixed[v.idx()] = true;
+                })
+                .collect();
+            &boundary_fixed
+        }
+    };
+    let normals = vertex_normals(mesh, pos)?;
+    let mut free = Vec::new();
+    let mut directions = Vec::new();
+    let mut held_vertices = 0;
+    for v in mesh.vertices().filter(|v| !mesh.is_unreferenced(*v)) {
+        let c = &conditions[v.idx()];
+        if matches!(c, Condition::Fixed(_)) {
+            continue;
+        }
+        if normals[v] == geometry::DVec3::ZERO {
+            return Err(no_normal(v).into());
+        }
+        match variation_direction(c, normals[v]) {
+            Some(d) => {
+                free.push(v);
+                directions.push(d);
             }
+            None => held_vertices += 1,
         }
     }
-    let free: Vec<VertexId> = mesh
-        .vertices()
-        .filter(|v| !is_fixed[v.idx()] && !mesh.is_unreferenced(*v))
-        .collect();
     if free.is_empty() {
         return Err(MinimalError::InvalidSetting {
             name: "free vertices",
             value: 0.0,
-            reason: "every vertex is fixed: there is no variation",
+            reason: "every vertex is fixed or held: there is no variation",
         }
         .into());
     }
     let gradient = geometry::area_gradient(mesh, pos);
-    let max_free_gradient = free
-        .iter()
-        .map(|&v| gradient[v].length())
-        .fold(0.0, f64::max);
-    let h = normal_area_hessian(mesh, pos, &free)?;
+    let max_free_gradient = free_gradient_norm(conditions, &gradient);
+    let h = directional_area_hessian(mesh, pos, &free, &directions)?;
     let lumped = p1_mass_lumped(mesh, pos).map_err(MinimalError::from)?;
     let mass: Vec<f64> = free.iter().map(|&v| lumped[v]).collect();
 
@@ -241,6 +379,7 @@ pub fn morse_index(
         lowest: eig.values,
         residuals: eig.residuals,
         free_vertices: free.len(),
+        held_vertices,
         pivot_ratio,
         max_free_gradient,
     })
@@ -473,5 +612,196 @@ mod tests {
                 "error ratio {ratio} ({errors:?})"
             );
         }
+    }
+
+    use crate::geometry::symmetry::reflect_in_plane;
+    use crate::geometry::DVec3;
+    use crate::shapes::{grid, Grid};
+
+    /// Sorted lowest `k` of two spectra together.
+    fn lowest_of_both(a: &[f64], b: &[f64], k: usize) -> Vec<f64> {
+        let mut all: Vec<f64> = a.iter().chain(b).copied().collect();
+        all.sort_by(f64::total_cmp);
+        all.truncate(k);
+        all
+    }
+
+    #[test]
+    fn a_mirror_plane_gives_the_even_spectrum_of_the_reflected_catenoid_and_fixing_it_the_odd() {
+        // The upper half (z ≥ 0) of the discrete catenoid of Theorem 63 and its reflection in the
+        // waist plane z = 0, which is exactly mirror symmetric. A variation of the half that is
+        // free in z = 0 extends evenly, one fixed there oddly, and area, mass and normals double
+        // or mirror with it: the two half spectra together are the whole one.
+        let (k, half_rows, h) = (24, 6, 0.5);
+        let waists = catenoid_waists(k, 2 * half_rows, h);
+        assert_eq!(waists.len(), 2, "{waists:?}");
+        let plane = Plane::new(DVec3::Z, 0.0).unwrap();
+        let n_eig = 8;
+        for (w, want_index) in [(waists[1], 0), (waists[0], 1)] {
+            let half = discrete_catenoid(&DiscreteCatenoid {
+                k,
+                delta: h / half_rows as f64,
+                r: w,
+                z0: 0.0,
+                rows: half_rows,
+                ..Default::default()
+            })
+            .unwrap();
+            let (mesh, pos) = (&half.mesh, &half.positions);
+            let whole = reflect_in_plane(mesh, pos, &plane, 1e-6).unwrap();
+            assert_eq!(whole.welded, k);
+            let opts = |conditions: Option<Vec<Condition>>| IndexOptions {
+                k: n_eig,
+                conditions,
+                ..Default::default()
+            };
+            let full = morse_index(&whole.mesh, &whole.positions, &opts(None)).unwrap();
+            // The waist row (z = 0) free in the plane, the top circle fixed.
+            let mirror: Vec<Condition> = mesh
+                .vertices()
+                .map(|v| match pos[v].z {
+                    z if z.abs() < 1e-12 => Condition::InPlane {
+                        point: DVec3::ZERO,
+                        normal: DVec3::Z,
+                    },
+                    z if (z - h).abs() < 1e-12 => Condition::Fixed(pos[v]),
+                    _ => Condition::Free,
+                })
+                .collect();
+            assert_eq!(symmetry_conditions(mesh, pos, &[plane], &[], 1e-6), mirror);
+            let even = morse_index(mesh, pos, &opts(Some(mirror.clone()))).unwrap();
+            let odd = morse_index(mesh, pos, &opts(None)).unwrap();
+            // The half is critical under the plane condition: the admissible (horizontal) part of
+            // the gradient vanishes at the waist, although the gradient there is vertical.
+            assert!(even.max_free_gradient < 1e-12, "{even:?}");
+            let g = geometry::area_gradient(mesh, pos);
+            assert!(mesh
+                .vertices()
+                .any(|v| pos[v].z == 0.0 && g[v].z.abs() > 1e-3));
+            assert_eq!((even.free_vertices, even.held_vertices), (k * half_rows, 0));
+            assert_eq!(odd.free_vertices, k * (half_rows - 1));
+            let both = lowest_of_both(&even.lowest, &odd.lowest, n_eig);
+            for (a, b) in both.iter().zip(&full.lowest) {
+                assert!(
+                    (a - b).abs() <= 1e-8 * b.abs().max(1.0),
+                    "halves {both:?} against the whole {:?}",
+                    full.lowest
+                );
+            }
+            // Inertia adds up, and the unstable catenoid's negative direction is even (it
+            // moves the waist).
+            assert_eq!(full.index, want_index);
+            assert_eq!(even.index + odd.index, full.index);
+            assert_eq!(even.index, want_index);
+            // The plane condition admits the horizontal part of the normal; a line through each
+            // waist vertex along it (either sense) admits the same variation.
+            let normals = vertex_normals(mesh, pos).unwrap();
+            let lines: Vec<Condition> = mesh
+                .vertices()
+                .map(|v| match mirror[v.idx()] {
+                    Condition::InPlane { .. } => Condition::OnLine {
+                        point: pos[v],
+                        direction: -3.0 * DVec3::new(normals[v].x, normals[v].y, 0.0),
+                    },
+                    c => c,
+                })
+                .collect();
+            let on_lines = morse_index(mesh, pos, &opts(Some(lines))).unwrap();
+            assert_eq!(on_lines.index, even.index);
+            for (a, b) in on_lines.lowest.iter().zip(&even.lowest) {
+                assert!((a - b).abs() <= 1e-9 * b.abs(), "{on_lines:?} vs {even:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn tangential_conditions_hold_the_vertex_and_a_transverse_mirror_gives_neumann() {
+        // The unit square in z = 0. On x = 0: sliding along the side (a line in the surface) or
+        // moving in the surface's own plane admits only tangential motion, which the normal
+        // second variation holds (φ = 0, as fixed); free in the mirror plane x = 0, which the
+        // normal ẑ lies in, it is the Neumann condition: −Δ with Neumann on one side and
+        // Dirichlet on three has λ = π²((m + ½)² + n²), lowest 5π²/4.
+        let neumann = 1.25 * std::f64::consts::PI.powi(2);
+        let mut errors = Vec::new();
+        for n in [8, 16, 32] {
+            let s = grid(&Grid {
+                nx: n,
+                ny: n,
+                ..Default::default()
+            })
+            .unwrap();
+            let (mesh, pos) = (&s.mesh, &s.positions);
+            let with_side = |side: Condition| -> Vec<Condition> {
+                mesh.vertices()
+                    .map(|v| {
+                        let p = pos[v];
+                        let corner = p.y.abs() < 1e-12 || (p.y - 1.0).abs() < 1e-12;
+                        if p.x.abs() < 1e-12 && !corner {
+                            side
+                        } else if mesh.is_boundary_vertex(v) {
+                            Condition::Fixed(p)
+                        } else {
+                            Condition::Free
+                        }
+                    })
+                    .collect()
+            };
+            let opts = |c: Vec<Condition>| IndexOptions {
+                k: 3,
+                conditions: Some(c),
+                ..Default::default()
+            };
+            let fixed = morse_index(
+                mesh,
+                pos,
+                &IndexOptions {
+                    k: 3,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let side_line = Condition::OnLine {
+                point: DVec3::ZERO,
+                direction: DVec3::Y,
+            };
+            let own_plane = Condition::InPlane {
+                point: DVec3::ZERO,
+                normal: DVec3::Z,
+            };
+            for held in [side_line, own_plane] {
+                let m = morse_index(mesh, pos, &opts(with_side(held))).unwrap();
+                assert_eq!(
+                    (m.free_vertices, m.held_vertices),
+                    (fixed.free_vertices, n - 1)
+                );
+                assert_eq!(m.lowest, fixed.lowest, "{held:?}");
+            }
+            let mirror = Condition::InPlane {
+                point: DVec3::ZERO,
+                normal: DVec3::X,
+            };
+            let m = morse_index(mesh, pos, &opts(with_side(mirror))).unwrap();
+            assert_eq!((m.index, m.held_vertices), (0, 0));
+            assert_eq!(m.free_vertices, fixed.free_vertices + n - 1);
+            // Neumann lowers the lowest eigenvalue from the Dirichlet 2π² towards 5π²/4.
+            assert!(fixed.lowest[0] > 1.9 * std::f64::consts::PI.powi(2));
+            errors.push((m.lowest[0] - neumann).abs() / neumann);
+        }
+        assert!(errors[2] < 5e-3, "{errors:?}");
+        for w in errors.windows(2) {
+            let ratio = w[0] / w[1];
+            assert!((3.0..5.5).contains(&ratio), "second order: {errors:?}");
+        }
+    }
+
+    #[test]
+    fn a_condition_list_of_the_wrong_length_is_an_error() {
+        let s = grid(&Grid::default()).unwrap();
+        let opts = IndexOptions {
+            conditions: Some(vec![Condition::Free; 3]),
+            ..Default::default()
+        };
+        let e = morse_index(&s.mesh, &s.positions, &opts).unwrap_err();
+        assert!(e.to_string().contains("expected 25 values, got 3"), "{e}");
     }
 }
