@@ -397,6 +397,27 @@ fn bad_curve_parameters_name_their_key() {
 }
 
 #[test]
+fn a_parametric_range_may_be_a_constant_expression() {
+    let curve = |t1: &str| {
+        let src = format!(
+            "{BASE}[[boundary]]\ncurve = {{ type = \"parametric\", x = \"cos(t)\", y = \"sin(t)\", \
+             z = \"0\", t0 = 0, t1 = {t1}, closed = true, params = {{ n = 1 }} }}\n"
+        );
+        Problem::from_toml_str(&src).map(|p| p.curves()[0].domain())
+    };
+    let tau = std::f64::consts::TAU;
+    assert_eq!(curve("6.283185307179586").unwrap(), (0.0, tau));
+    assert_eq!(curve("\"TAU\"").unwrap(), (0.0, tau));
+    assert_eq!(curve("\"2*PI*n\"").unwrap(), (0.0, tau));
+    let e = curve("\"2*t\"").unwrap_err();
+    assert_invalid(&e, "boundary[0].curve.t1", Some(5), "uses 't'");
+    let e = curve("\"2*(PI\"").unwrap_err();
+    assert_invalid(&e, "boundary[0].curve.t1", Some(5), "is not an expression");
+    let e = curve("\"1/0\"").unwrap_err();
+    assert_invalid(&e, "boundary[0].curve.t1", Some(5), "finite number");
+}
+
+#[test]
 fn solver_and_output_ranges() {
     let e = err(&format!("{BASE}[solver]\ntolerance = 1.5\n"));
     assert_invalid(&e, "solver.tolerance", Some(5), "(0, 1)");

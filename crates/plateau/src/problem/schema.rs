@@ -74,9 +74,18 @@ struct RawCurve {
     x: Option<S<String>>,
     y: Option<S<String>>,
     z: Option<S<String>>,
-    t0: Option<S<f64>>,
-    t1: Option<S<f64>>,
+    t0: Option<S<Bound>>,
+    t1: Option<S<Bound>>,
     params: Option<S<BTreeMap<String, f64>>>,
+}
+
+/// An end of a parametric curve's range: a number, or a constant expression such as `"TAU"` or
+/// `"2*PI*n"` (the curve's `params` and the constants of its coordinate expressions).
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum Bound {
+    Number(f64),
+    Expression(String),
 }
 
 #[derive(Deserialize)]
@@ -432,6 +441,36 @@ fn vec3(a: [f64; 3]) -> DVec3 {
 }
 
 /// A required curve key of the given kind.
+/// The value of a constant expression (no `t`) over the named `params`; the message of a parse
+/// error, an unknown name or a non-finite value otherwise.
+fn constant_value(source: &str, params: &[(String, f64)]) -> Result<f64, String> {
+    use exmex::Express;
+    let flat = exmex::parse::<f64>(source)
+        .map_err(|e| format!("\"{source}\" is not an expression: {}", e.msg()))?;
+    let values = flat
+        .var_names()
+        .iter()
+        .map(|name| {
+            params
+                .iter()
+                .rev()
+                .find(|(k, _)| k == name)
+                .map(|(_, v)| *v)
+                .ok_or_else(|| {
+                    format!(
+                        "\"{source}\" uses '{name}', which is not one of the curve's params (an \
+                         end of the range is a number or a constant expression: PI, TAU, E and \
+                         the params, not t)"
+                    )
+                })
+        })
+        .collect::<Result<Vec<f64>, String>>()?;
+    match flat.eval(&values) {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("\"{source}\" does not evaluate to a finite number")),
+    }
+}
+
 fn need<'a, T>(
     cx: &Ctx<'_>,
     base: &str,
@@ -730,12 +769,20 @@ fn curve(cx: &Ctx<'_>, base: &str, c: S<RawCurve>) -> Result<Curve, ProblemError
                 .as_ref()
                 .map(|p| p.get_ref().iter().map(|(k, v)| (k.clone(), *v)).collect())
                 .unwrap_or_default();
+            let bound = |name: &str, v: &Option<S<Bound>>| -> Result<f64, ProblemError> {
+                let v = need(cx, base, kind, &span, name, v)?;
+                match v.get_ref() {
+                    Bound::Number(x) => Ok(*x),
+                    Bound::Expression(e) => constant_value(e, &params)
+                        .map_err(|message| cx.err(&format!("{base}.{name}"), v.span(), message)),
+                }
+            };
             Curve::Parametric(
                 Parametric::new(
                     x.get_ref(),
                     y.get_ref(),
                     z.get_ref(),
-                    (needf("t0", &c.t0)?, needf("t1", &c.t1)?),
+                    (bound("t0", &c.t0)?, bound("t1", &c.t1)?),
                     closed,
                     &params,
                 )
