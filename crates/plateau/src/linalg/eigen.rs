@@ -20,6 +20,18 @@
 //! coupling) and the space is expanded from a fresh random direction orthogonal to them; the set
 //! is returned only if no Ritz value comes nearer σ than its k-th.
 //!
+//! **Constraints.** With linear constraints $C^\top u = 0$ (C of full column rank k, made
+//! orthonormal here) the problem is $L u - \lambda M u \in \operatorname{range} C$, $C^\top u = 0$:
+//! the eigenvalues of the restriction to $\ker C^\top$, which interlace the unconstrained ones.
+//! Its shift-invert operator is the bordered solve
+//! $x = (A^{-1} - Z S^{-1} Z^\top)\,M v$ with $A = L - \sigma M$, $Z = A^{-1} C$ and the k×k
+//! matrix $S = C^\top Z$; x satisfies $C^\top x = 0$, and the operator is again self-adjoint in
+//! the M-inner product on $\ker C^\top$. Residuals are measured after projecting out range C.
+//! The number of constrained eigenvalues below σ follows from Haynsworth's inertia formula for
+//! the bordered matrix $\begin{pmatrix} A & C\\ C^\top & 0\end{pmatrix}$, whose inertia is both
+//! $\operatorname{In}(A) + \operatorname{In}(-S)$ and $\operatorname{In}(A|_{\ker C^\top}) + (k, k, 0)$:
+//! $n_-(A|_{\ker C^\top}) = n_-(A) - n_-(S)$ when S is nonsingular.
+//!
 //! **Convergence** is declared on the residual of the original problem, for every returned pair,
 //! $$\eta = \frac{\|L u - \lambda M u\|_2}{(\|L\|_1 + |\lambda|\,\|M\|_1)\,\|u\|_2} \le \texttt{tolerance},$$
 //! the normwise backward error of the pair; the eigenvalue error of a symmetric problem is of
@@ -77,6 +89,10 @@ pub struct EigenOptions {
     pub factorization: ShiftFactorization,
     /// Ordering, supernodal threshold and parallelism of the factorisation.
     pub cholesky: CholeskyOptions,
+    /// Linear constraints $c_i^\top u = 0$ (each of length n, linearly independent, fewer than
+    /// n): the eigenproblem restricted to the subspace they cut out, $P(L - \lambda M)u = 0$
+    /// with P the orthogonal projection onto it (module docs). Empty: unconstrained.
+    pub constraints: Vec<Vec<f64>>,
 }
 
 impl Default for EigenOptions {
@@ -91,6 +107,7 @@ impl Default for EigenOptions {
             seed: 0x5eed,
             factorization: ShiftFactorization::Auto,
             cholesky: CholeskyOptions::default(),
+            constraints: Vec::new(),
         }
     }
 }
@@ -113,7 +130,8 @@ pub struct Eigenpairs {
     /// [`ShiftFactorization::Ldlt`].
     pub factorization: ShiftFactorization,
     /// Number of eigenvalues below σ, counted by Sylvester's law of inertia on the factorisation
-    /// (0 when the Cholesky factorisation succeeded).
+    /// (0 when the Cholesky factorisation succeeded); with constraints, of the constrained
+    /// problem (Haynsworth's inertia formula, module docs).
     pub below_shift: usize,
 }
 
@@ -201,6 +219,123 @@ impl Factor {
         match self {
             Factor::Llt(f) => f.solve_in_place(x),
             Factor::Ldlt(f) => f.solve_in_place(x),
+        }
+    }
+}
+
+/// The constraints $c_i$ made orthonormal (Gram–Schmidt, twice), each checked for length n and
+/// finiteness.
+fn orthonormal_constraints(c: &[Vec<f64>], n: usize) -> Result<Vec<Vec<f64>>, EigenError> {
+    if c.len() >= n.max(1) {
+        return Err(EigenError::InvalidOption {
+            name: "constraints",
+            value: c.len() as f64,
+            reason: "there must be fewer constraints than unknowns",
+        });
+    }
+    let mut q: Vec<Vec<f64>> = Vec::with_capacity(c.len());
+    for ci in c {
+        if ci.len() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "constraint",
+                expected: n,
+                got: ci.len(),
+            }
+            .into());
+        }
+        let norm0 = dot(ci, ci).sqrt();
+        if !(norm0.is_finite() && norm0 > 0.0) {
+            return Err(EigenError::InvalidOption {
+                name: "constraints",
+                value: norm0,
+                reason: "each constraint must be a nonzero finite vector",
+            });
+        }
+        let mut x = ci.clone();
+        for _ in 0..2 {
+            for qj in &q {
+                let a = dot(qj, &x);
+                x.iter_mut().zip(qj).for_each(|(xi, qi)| *xi -= a * qi);
+            }
+        }
+        let norm = dot(&x, &x).sqrt();
+        if norm <= 1e-10 * norm0 {
+            return Err(EigenError::InvalidOption {
+                name: "constraints",
+                value: norm / norm0,
+                reason: "the constraints must be linearly independent",
+            });
+        }
+        x.iter_mut().for_each(|xi| *xi /= norm);
+        q.push(x);
+    }
+    Ok(q)
+}
+
+/// The projections of the constrained problem (module docs): C orthonormal, $Z = A^{-1}C$ and
+/// $S^{-1}$.
+struct Bordered {
+    c: Vec<Vec<f64>>,
+    z: Vec<Vec<f64>>,
+    s_inv: Mat<f64>,
+    /// $n_-(S)$, for Haynsworth's formula.
+    negative_schur: usize,
+}
+
+impl Bordered {
+    fn new(factor: &Factor, c: Vec<Vec<f64>>, n: usize) -> Result<Bordered, EigenError> {
+        let k = c.len();
+        let mut z = Vec::with_capacity(k);
+        for ci in &c {
+            let mut x = Mat::<f64>::from_fn(n, 1, |i, _| ci[i]);
+            factor.solve(x.as_mut())?;
+            z.push(col(&x, 0).to_vec());
+        }
+        let s = Mat::<f64>::from_fn(k, k, |i, j| 0.5 * (dot(&c[i], &z[j]) + dot(&c[j], &z[i])));
+        let (s_inv, negative_schur) = if k == 0 {
+            (Mat::zeros(0, 0), 0)
+        } else {
+            let eig = s
+                .self_adjoint_eigen(Side::Lower)
+                .map_err(|_| EigenError::RitzFailed { dim: k })?;
+            let values: Vec<f64> = (0..k).map(|i| eig.S()[i]).collect();
+            let scale = values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            if values.iter().any(|v| v.abs() <= 1e-13 * scale) || scale == 0.0 {
+                return Err(SolveError::Singular.into());
+            }
+            let u = eig.U();
+            let inv = Mat::<f64>::from_fn(k, k, |i, j| {
+                (0..k).map(|l| u[(i, l)] * u[(j, l)] / values[l]).sum()
+            });
+            (inv, values.iter().filter(|&&v| v < 0.0).count())
+        };
+        Ok(Bordered {
+            c,
+            z,
+            s_inv,
+            negative_schur,
+        })
+    }
+
+    /// $x \leftarrow x - Z S^{-1} C^\top x$: a solve with A becomes the bordered solve, and
+    /// $C^\top x = 0$ after it.
+    fn project_solution(&self, x: &mut [f64]) {
+        let k = self.c.len();
+        if k == 0 {
+            return;
+        }
+        let y: Vec<f64> = self.c.iter().map(|ci| dot(ci, x)).collect();
+        for (l, zl) in self.z.iter().enumerate() {
+            let a: f64 = (0..k).map(|j| self.s_inv[(l, j)] * y[j]).sum();
+            x.iter_mut().zip(zl).for_each(|(xi, zi)| *xi -= a * zi);
+        }
+    }
+
+    /// $x \leftarrow (I - CC^\top)x$, the orthogonal projection onto $\ker C^\top$.
+    fn project_orthogonal(&self, x: &mut [f64]) {
+        for ci in &self.c {
+            let a = dot(ci, x);
+            x.iter_mut().zip(ci).for_each(|(xi, c)| *xi -= a * c);
         }
     }
 }
@@ -394,6 +529,12 @@ pub fn eigs_shift_invert(
             reason: "must be finite",
         });
     }
+    let constraints = orthonormal_constraints(&options.constraints, n)?;
+    // The dimension of the constrained problem.
+    let n = n - constraints.len();
+    if k > n {
+        return Err(EigenError::InvalidCount { k, n });
+    }
     let m = options.krylov_dim.unwrap_or((2 * k + 1).max(k + 20)).min(n);
     if m < k || (m == k && m < n) {
         return Err(EigenError::InvalidOption {
@@ -424,29 +565,35 @@ pub fn eigs_shift_invert(
             Err(e) => return Err(e.into()),
         },
     };
+    let full_n = l.nrows();
+    let bordered = Bordered::new(&factor, constraints, full_n)?;
     let (factorization, below_shift) = match &factor {
         Factor::Llt(_) => (ShiftFactorization::Cholesky, 0),
-        Factor::Ldlt(f) => (ShiftFactorization::Ldlt, f.inertia().negative),
+        Factor::Ldlt(f) => (
+            ShiftFactorization::Ldlt,
+            f.inertia().negative - bordered.negative_schur,
+        ),
     };
     let l_norm = sym_lower_norm1(l);
     let m_norm = mass.norm1();
 
-    let mut V = Mat::<f64>::zeros(n, m + 1);
-    let mut MV = Mat::<f64>::zeros(n, m + 1);
+    let mut V = Mat::<f64>::zeros(full_n, m + 1);
+    let mut MV = Mat::<f64>::zeros(full_n, m + 1);
     let mut T = Mat::<f64>::zeros(m, m);
-    let mut w = Mat::<f64>::zeros(n, 1);
-    let mut mw = Mat::<f64>::zeros(n, 1);
+    let mut w = Mat::<f64>::zeros(full_n, 1);
+    let mut mw = Mat::<f64>::zeros(full_n, 1);
     let mut rng = SplitMix(options.seed);
 
     // A random start (or restart) vector, M-orthogonalised against the first `j` basis vectors
     // and stored as column j. Returns false if nothing is left (the basis spans R^n).
     let mut random_column =
         |V: &mut Mat<f64>, MV: &mut Mat<f64>, j: usize| -> Result<bool, EigenError> {
-            let mut x = Mat::<f64>::zeros(n, 1);
-            let mut mx = Mat::<f64>::zeros(n, 1);
+            let mut x = Mat::<f64>::zeros(full_n, 1);
+            let mut mx = Mat::<f64>::zeros(full_n, 1);
             for v in col_mut(&mut x, 0) {
                 *v = rng.next_unit();
             }
+            bordered.project_orthogonal(col_mut(&mut x, 0));
             mass.mul(col(&x, 0), col_mut(&mut mx, 0));
             let norm0 = dot(col(&x, 0), col(&mx, 0)).max(0.0).sqrt();
             if j > 0 {
@@ -487,6 +634,7 @@ pub fn eigs_shift_invert(
         for j in p..m {
             col_mut(&mut w, 0).copy_from_slice(col(&MV, j));
             factor.solve(w.as_mut())?; // w = (L − σM)⁻¹ M v_j
+            bordered.project_solution(col_mut(&mut w, 0));
             solves += 1;
             mass.mul(col(&w, 0), col_mut(&mut mw, 0));
             let norm0 = dot(col(&w, 0), col(&mw, 0)).max(0.0).sqrt();
@@ -565,7 +713,7 @@ pub fn eigs_shift_invert(
         if ritz_ok {
             // Ritz vectors and the residuals of the original problem.
             let Ysel = Mat::<f64>::from_fn(m, k, |r, c| Y[(r, order[c])]);
-            let mut U = Mat::<f64>::zeros(n, k);
+            let mut U = Mat::<f64>::zeros(full_n, k);
             matmul(
                 U.as_mut(),
                 Accum::Replace,
@@ -576,8 +724,8 @@ pub fn eigs_shift_invert(
             );
             let lambda: Vec<f64> = order[..k].iter().map(|&i| sigma + 1.0 / theta[i]).collect();
             let mut res = vec![0.0; k];
-            let mut r = vec![0.0; n];
-            let mut mu = vec![0.0; n];
+            let mut r = vec![0.0; full_n];
+            let mut mu = vec![0.0; full_n];
             for c in 0..k {
                 let u = col(&U, c);
                 mass.mul(u, &mut mu);
@@ -586,6 +734,7 @@ pub fn eigs_shift_invert(
                 for (ri, mi) in r.iter_mut().zip(&mu) {
                     *ri -= lambda[c] * mi;
                 }
+                bordered.project_orthogonal(&mut r);
                 let unorm = dot(u, u).sqrt();
                 res[c] = dot(&r, &r).sqrt() / ((l_norm + lambda[c].abs() * m_norm) * unorm);
             }
@@ -596,7 +745,7 @@ pub fn eigs_shift_invert(
                 idx.sort_by(|&a, &b| lambda[a].total_cmp(&lambda[b]));
                 let pairs = Eigenpairs {
                     values: idx.iter().map(|&c| lambda[c]).collect(),
-                    vectors: Mat::from_fn(n, k, |row, c| U[(row, idx[c])]),
+                    vectors: Mat::from_fn(full_n, k, |row, c| U[(row, idx[c])]),
                     residuals: idx.iter().map(|&c| res[c]).collect(),
                     restarts,
                     solves,
@@ -608,7 +757,7 @@ pub fn eigs_shift_invert(
                 }
                 // Lock the k converged pairs (zero coupling) and expand from a fresh direction.
                 let kth = theta[order[k - 1]].abs();
-                let mut mu = Mat::<f64>::zeros(n, k);
+                let mut mu = Mat::<f64>::zeros(full_n, k);
                 matmul(
                     mu.as_mut(),
                     Accum::Replace,
@@ -1005,5 +1154,111 @@ mod tests {
             }
             other => panic!("unexpected {other:?}"),
         }
+    }
+
+    /// The ascending eigenvalues of L with the rows and columns `removed` deleted (dense).
+    fn submatrix_eigenvalues(l: &SparseColMat<usize, f64>, removed: &[usize]) -> Vec<f64> {
+        let keep: Vec<usize> = (0..l.nrows()).filter(|i| !removed.contains(i)).collect();
+        let dense = l.to_dense();
+        let sub = Mat::<f64>::from_fn(keep.len(), keep.len(), |i, j| dense[(keep[i], keep[j])]);
+        let eig = sub.self_adjoint_eigen(Side::Lower).unwrap();
+        let mut e: Vec<f64> = (0..keep.len()).map(|i| eig.S()[i]).collect();
+        e.sort_by(f64::total_cmp);
+        e
+    }
+
+    #[test]
+    fn constraints_restrict_the_spectrum_and_its_inertia() {
+        let n = 200;
+        let l = path_laplacian(n);
+        let unit = |i: usize| (0..n).map(|j| f64::from(u8::from(i == j))).collect::<Vec<_>>();
+        // u₀ = 0 (and u_{n−1} = 0): the Dirichlet problem, the matrix without those rows.
+        let ones = vec![1.0; n];
+        for removed in [vec![0], vec![0, n - 1]] {
+            let exact = submatrix_eigenvalues(&l, &removed);
+            let constraints: Vec<Vec<f64>> = removed.iter().map(|&i| unit(i)).collect();
+            let r = eigs_shift_invert(
+                l.as_ref(),
+                Mass::Lumped(&ones),
+                &EigenOptions {
+                    k: 6,
+                    sigma: -1e-3,
+                    constraints: constraints.clone(),
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            for (got, want) in r.values.iter().zip(&exact) {
+                assert!((got - want).abs() < 1e-12, "{removed:?}: {got} vs {want}");
+            }
+            for c in &constraints {
+                for j in 0..6 {
+                    assert!(dot(c, col(&r.vectors, j)).abs() < 1e-12);
+                }
+            }
+            // An interior shift: LDLᵀ, and the constrained eigenvalues below σ by Haynsworth.
+            let sigma = 0.5;
+            let r = eigs_shift_invert(
+                l.as_ref(),
+                Mass::Lumped(&ones),
+                &EigenOptions {
+                    k: 4,
+                    sigma,
+                    constraints,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            assert_eq!(r.factorization, ShiftFactorization::Ldlt);
+            let below = exact.iter().filter(|&&e| e < sigma).count();
+            let unconstrained = path_eigenvalues(n).iter().filter(|&&e| e < sigma).count();
+            assert_eq!(r.below_shift, below);
+            assert_ne!(below, unconstrained, "the test must see the correction");
+        }
+        // ∫u = 0 under a non-uniform lumped mass, cᵀu = 1ᵀMu: the null vector of L is cut out
+        // and the rest of the spectrum of Lu = λMu stays.
+        let mass: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * (i as f64 * 0.37).sin()).collect();
+        let all = eigs_shift_invert(
+            l.as_ref(),
+            Mass::Lumped(&mass),
+            &EigenOptions {
+                k: 7,
+                sigma: -1e-3,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(all.values[0].abs() < 1e-12);
+        let mean_free = eigs_shift_invert(
+            l.as_ref(),
+            Mass::Lumped(&mass),
+            &EigenOptions {
+                k: 6,
+                sigma: -1e-3,
+                constraints: vec![mass.clone()],
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        for (got, want) in mean_free.values.iter().zip(&all.values[1..]) {
+            assert!((got - want).abs() < 1e-11 * want, "{got} vs {want}");
+        }
+        // Dependent or malformed constraints are errors.
+        let twice = EigenOptions {
+            constraints: vec![unit(3), unit(3)],
+            ..Default::default()
+        };
+        assert!(matches!(
+            eigs_shift_invert(l.as_ref(), Mass::Lumped(&ones), &twice),
+            Err(EigenError::InvalidOption { name: "constraints", .. })
+        ));
+        let short = EigenOptions {
+            constraints: vec![vec![1.0; 3]],
+            ..Default::default()
+        };
+        assert!(matches!(
+            eigs_shift_invert(l.as_ref(), Mass::Lumped(&ones), &short),
+            Err(EigenError::Solve(SolveError::DimensionMismatch { .. }))
+        ));
     }
 }
