@@ -135,9 +135,12 @@ pub enum Command {
         H_N u = λ M u with H_N = Nᵀ(∂²area)N and M the lumped mass (units 1/length²). A boundary\n\
         vertex in a --plane is varied along its normal's part in the plane (Neumann where the surface\n\
         meets the plane orthogonally); one on a --line in the surface is held (its motion is tangential).\n\
+        Translations the conditions admit (all three for a closed surface) are excluded. --volume: the\n\
+        index of a CMC surface among volume-preserving variations (a round sphere: 0, lowest 4/R²).\n\
         `plateau solve --index` computes the same under the problem file's conditions.\n\
         Examples:\n  plateau solve --out out && plateau index out/surface.obj --k 6 --json\n  \
-        plateau solve examples/problems/half-catenoid.toml -o half && plateau index half/surface.obj --plane 0,0,1,0"
+        plateau solve examples/problems/half-catenoid.toml -o half && plateau index half/surface.obj --plane 0,0,1,0\n  \
+        plateau solve examples/problems/cmc-bubble.toml -o bubble && plateau index bubble/surface.obj --volume"
     )]
     Index(IndexArgs),
     /// Run a convergence experiment (Wardetzky's theory measured): table, rates, checks, plot.
@@ -201,8 +204,9 @@ pub struct SolveArgs {
     #[arg(long, value_name = "DIR")]
     pub resume: Option<PathBuf>,
     /// After a converged solve, also compute the Morse index under the problem's boundary
-    /// conditions and the K lowest eigenvalues of the second variation (report.json
-    /// `morse_index`, as `plateau index`); `--index` alone reports 6.
+    /// conditions (and its volume constraint: among volume-preserving variations) and the K
+    /// lowest eigenvalues of the second variation (report.json `morse_index`, as `plateau
+    /// index`); `--index` alone reports 6.
     #[arg(long, value_name = "K", num_args = 0..=1, require_equals = true, default_missing_value = "6",
           value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
     pub index: Option<usize>,
@@ -305,6 +309,26 @@ pub struct IndexArgs {
     /// How close to a plane or line a boundary vertex must be, in mean edge lengths.
     #[arg(long, value_name = "REL", default_value_t = 1e-6)]
     pub tolerance: f64,
+    /// A constant-mean-curvature surface: the index of area − λ·vol among volume-preserving
+    /// variations, λ the least-squares multiplier of ∇area = λ∇vol at the surface.
+    #[arg(long)]
+    pub volume: bool,
+    /// With --volume: the multiplier λ (= 2H) instead of the least-squares one.
+    #[arg(
+        long,
+        value_name = "LAMBDA",
+        requires = "volume",
+        allow_hyphen_values = true
+    )]
+    pub multiplier: Option<f64>,
+    /// With --volume: the apex of the volume cone (for a surface with boundary).
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        requires = "volume",
+        allow_hyphen_values = true
+    )]
+    pub reference: Option<String>,
     /// Number of lowest eigenvalues to report.
     #[arg(long, default_value_t = 6, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
     pub k: usize,

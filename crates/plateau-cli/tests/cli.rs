@@ -647,7 +647,7 @@ fn index_under_a_mirror_plane_is_the_even_half_of_the_reflected_surface() {
     let o = out.to_str().unwrap();
     let stderr = ok_stderr(&["solve", example, "--out", o, "--index=10"]);
     assert!(
-        stderr.contains("Morse index 0 (512 varied vertices, 0 held)"),
+        stderr.contains("Morse index 0 (512 varied vertices, 0 held, 0 translations excluded)"),
         "{stderr}"
     );
     let report: serde_json::Value =
@@ -695,13 +695,56 @@ fn index_under_a_mirror_plane_is_the_even_half_of_the_reflected_surface() {
     let e = plateau(&["index", h, "--plane", "0,0,1,5"]);
     assert_eq!(e.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&e.stderr).contains("no boundary vertex lies within"));
+}
+
+#[test]
+fn the_relaxed_cube_is_a_stable_bubble_among_volume_preserving_variations() {
+    // The unit cube relaxed at volume 1: index 0 once the volume is kept and the three
+    // translations are excluded; the lowest eigenvalues approximate 4/R² of the round sphere
+    // (R = (3/4π)^⅓), split 2 + 3 by the cube's symmetry. `index --volume` agrees.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bubble");
+    let o = out.to_str().unwrap();
     let bubble = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../examples/problems/cmc-bubble.toml"
     );
-    let e = plateau(&["solve", bubble, "--out", o, "--index"]);
-    assert_eq!(e.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&e.stderr).contains("volume-preserving variations"));
+    let stderr = ok_stderr(&["solve", bubble, "--out", o, "--index"]);
+    assert!(stderr.contains("Morse index 0"), "{stderr}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let m = &report["morse_index"];
+    assert_eq!(
+        (&m["index"], &m["excluded_translations"]),
+        (&0.into(), &3.into()),
+        "{m}"
+    );
+    assert_eq!(m["multiplier"], report["lagrange_multiplier"]);
+    let lowest = lowest_of(m);
+    let r = (3.0 / (4.0 * std::f64::consts::PI)).cbrt();
+    assert!(
+        lowest[..5].iter().all(|l| (l * r * r - 4.0).abs() < 0.3),
+        "{lowest:?}"
+    );
+    assert!(
+        (lowest[0] - lowest[1]).abs() < 1e-9 * lowest[0],
+        "{lowest:?}"
+    );
+    assert!(
+        (lowest[2] - lowest[4]).abs() < 1e-9 * lowest[2],
+        "{lowest:?}"
+    );
+    let surface = out.join("surface.obj");
+    let again: serde_json::Value = serde_json::from_str(&ok(&[
+        "index",
+        surface.to_str().unwrap(),
+        "--volume",
+        "--json",
+    ]))
+    .unwrap();
+    for (a, b) in lowest_of(&again).iter().zip(&lowest) {
+        assert!((a - b).abs() < 1e-9 * b, "{a} vs {b}");
+    }
 }
 
 #[test]

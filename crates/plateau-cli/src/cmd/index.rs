@@ -9,7 +9,7 @@ use anyhow::Context;
 use plateau::geometry::symmetry::{Line, Plane};
 use plateau::geometry::DVec3;
 use plateau::io;
-use plateau::minimal::{morse_index, symmetry_conditions, IndexOptions};
+use plateau::minimal::{morse_index, symmetry_conditions, IndexOptions, VolumeConstraint};
 
 use super::parse_numbers;
 use crate::args::IndexArgs;
@@ -36,6 +36,10 @@ pub fn run(a: &IndexArgs) -> anyhow::Result<ExitCode> {
     if !(a.tolerance.is_finite() && a.tolerance >= 0.0) {
         anyhow::bail!("--tolerance {} must be a finite number ≥ 0", a.tolerance);
     }
+    let reference = match &a.reference {
+        Some(s) => DVec3::from_array(parse_numbers("--reference", s)?),
+        None => DVec3::ZERO,
+    };
     let conditions = (!planes.is_empty() || !lines.is_empty())
         .then(|| symmetry_conditions(&m.mesh, &m.positions, &planes, &lines, a.tolerance));
     let on_each = |count: &dyn Fn(&plateau::linalg::Condition) -> bool| {
@@ -55,6 +59,10 @@ pub fn run(a: &IndexArgs) -> anyhow::Result<ExitCode> {
     let options = IndexOptions {
         k: a.k,
         conditions,
+        volume: a.volume.then_some(VolumeConstraint {
+            multiplier: a.multiplier,
+            reference,
+        }),
         ..Default::default()
     };
     let r = morse_index(&m.mesh, &m.positions, &options)
@@ -71,6 +79,8 @@ pub fn run(a: &IndexArgs) -> anyhow::Result<ExitCode> {
                  the rest of the boundary fixed",
                 r.held_vertices
             )
+        } else if m.mesh.is_closed() {
+            "a closed surface: every vertex free".into()
         } else {
             "boundary fixed".into()
         };
@@ -81,7 +91,29 @@ pub fn run(a: &IndexArgs) -> anyhow::Result<ExitCode> {
         )?;
         let values: Vec<String> = r.lowest.iter().map(|v| format!("{v:.6e}")).collect();
         writeln!(out, "lowest eigenvalues (1/length²): {}", values.join(", "))?;
-        writeln!(out, "max free area gradient: {:.3e}", r.max_free_gradient)?;
+        if let Some(lambda) = r.multiplier {
+            writeln!(
+                out,
+                "volume-preserving variations of area − λ·vol, λ = {lambda:.12} (H = λ/2)"
+            )?;
+        }
+        if r.excluded_translations > 0 {
+            writeln!(
+                out,
+                "translations excluded (the conditions admit them): {}",
+                r.excluded_translations
+            )?;
+        }
+        let of = if r.multiplier.is_some() {
+            "area − λ·vol"
+        } else {
+            "area"
+        };
+        writeln!(
+            out,
+            "max free gradient of {of}: {:.3e}",
+            r.max_free_gradient
+        )?;
         writeln!(out, "LDLᵀ pivot ratio: {:.3e}", r.pivot_ratio)?;
     }
     Ok(ExitCode::SUCCESS)

@@ -75,13 +75,6 @@ fn setup(a: &SolveArgs) -> anyhow::Result<Setup> {
             (p, base, Some(path.display().to_string()))
         }
     };
-    if let (Some(v), Some(_)) = (problem.constraint.volume, a.index) {
-        anyhow::bail!(
-            "--index with constraint.volume = {v}: the Morse index of a volume-constrained \
-             surface needs the second variation restricted to volume-preserving variations, \
-             which plateau does not compute (it computes the index of area minimisers)"
-        );
-    }
     let method = match &a.method {
         Some(name) => Method::from_name(name).with_context(|| {
             format!(
@@ -375,7 +368,11 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
     page.transpose()?;
     let t_output = t0.elapsed().as_secs_f64() - t_setup - t_solve;
     let t_index = Instant::now();
-    let index = a.index.map(|k| morse_index_of(&result, k));
+    let volume = cmc.as_ref().map(|c| minimal::VolumeConstraint {
+        multiplier: Some(c.multiplier),
+        reference: setup.reference,
+    });
+    let index = a.index.map(|k| morse_index_of(&result, k, volume));
     let t_index = t_index.elapsed().as_secs_f64();
 
     let mut report = report(
@@ -437,14 +434,20 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The Morse index of a converged result under its final boundary conditions (which opened
-/// boundary triangles may have changed); `None` if the run did not converge.
-fn morse_index_of(r: &MinimalResult, k: usize) -> anyhow::Result<Option<minimal::MorseIndex>> {
+/// boundary triangles may have changed), among volume-preserving variations for a
+/// volume-constrained run; `None` if the run did not converge.
+fn morse_index_of(
+    r: &MinimalResult,
+    k: usize,
+    volume: Option<minimal::VolumeConstraint>,
+) -> anyhow::Result<Option<minimal::MorseIndex>> {
     if !r.converged {
         return Ok(None);
     }
     let options = minimal::IndexOptions {
         k,
         conditions: Some(r.conditions.clone()),
+        volume,
         ..Default::default()
     };
     Ok(Some(minimal::morse_index(&r.mesh, &r.positions, &options)?))
@@ -453,11 +456,18 @@ fn morse_index_of(r: &MinimalResult, k: usize) -> anyhow::Result<Option<minimal:
 /// One line for stderr: the index and the lowest eigenvalues.
 pub(crate) fn index_summary(m: &minimal::MorseIndex) -> String {
     let values: Vec<String> = m.lowest.iter().map(|v| format!("{v:.6e}")).collect();
+    let constraint = if m.multiplier.is_some() {
+        ", volume-preserving"
+    } else {
+        ""
+    };
     format!(
-        "Morse index {} ({} varied vertices, {} held); lowest eigenvalues (1/length²): {}",
+        "Morse index {} ({} varied vertices, {} held, {} translations excluded{constraint}); \
+         lowest eigenvalues (1/length²): {}",
         m.index,
         m.free_vertices,
         m.held_vertices,
+        m.excluded_translations,
         values.join(", ")
     )
 }

@@ -225,7 +225,10 @@ impl Factor {
 
 /// The constraints $c_i$ made orthonormal (Gram–Schmidt, twice), each checked for length n and
 /// finiteness.
-fn orthonormal_constraints(c: &[Vec<f64>], n: usize) -> Result<Vec<Vec<f64>>, EigenError> {
+pub(crate) fn orthonormal_constraints(
+    c: &[Vec<f64>],
+    n: usize,
+) -> Result<Vec<Vec<f64>>, EigenError> {
     if c.len() >= n.max(1) {
         return Err(EigenError::InvalidOption {
             name: "constraints",
@@ -274,21 +277,27 @@ fn orthonormal_constraints(c: &[Vec<f64>], n: usize) -> Result<Vec<Vec<f64>>, Ei
 
 /// The projections of the constrained problem (module docs): C orthonormal, $Z = A^{-1}C$ and
 /// $S^{-1}$.
-struct Bordered {
+pub(crate) struct Bordered {
     c: Vec<Vec<f64>>,
     z: Vec<Vec<f64>>,
     s_inv: Mat<f64>,
-    /// $n_-(S)$, for Haynsworth's formula.
-    negative_schur: usize,
+    /// $n_-(S)$, for Haynsworth's formula: $n_-(A|_{\ker C^\top}) = n_-(A) - n_-(S)$.
+    pub(crate) negative_schur: usize,
 }
 
 impl Bordered {
-    fn new(factor: &Factor, c: Vec<Vec<f64>>, n: usize) -> Result<Bordered, EigenError> {
+    /// From orthonormal constraints `c` and a solve with A; [`SolveError::Singular`] if S is
+    /// singular to working precision.
+    pub(crate) fn new(
+        solve: impl Fn(MatMut<'_, f64>) -> Result<(), SolveError>,
+        c: Vec<Vec<f64>>,
+        n: usize,
+    ) -> Result<Bordered, EigenError> {
         let k = c.len();
         let mut z = Vec::with_capacity(k);
         for ci in &c {
             let mut x = Mat::<f64>::from_fn(n, 1, |i, _| ci[i]);
-            factor.solve(x.as_mut())?;
+            solve(x.as_mut())?;
             z.push(col(&x, 0).to_vec());
         }
         let s = Mat::<f64>::from_fn(k, k, |i, j| 0.5 * (dot(&c[i], &z[j]) + dot(&c[j], &z[i])));
@@ -531,12 +540,15 @@ pub fn eigs_shift_invert(
     }
     let constraints = orthonormal_constraints(&options.constraints, n)?;
     // The dimension of the constrained problem.
-    let n = n - constraints.len();
-    if k > n {
-        return Err(EigenError::InvalidCount { k, n });
+    let dim = n - constraints.len();
+    if k > dim {
+        return Err(EigenError::InvalidCount { k, n: dim });
     }
-    let m = options.krylov_dim.unwrap_or((2 * k + 1).max(k + 20)).min(n);
-    if m < k || (m == k && m < n) {
+    let m = options
+        .krylov_dim
+        .unwrap_or((2 * k + 1).max(k + 20))
+        .min(dim);
+    if m < k || (m == k && m < dim) {
         return Err(EigenError::InvalidOption {
             name: "krylov_dim",
             value: m as f64,
@@ -565,8 +577,7 @@ pub fn eigs_shift_invert(
             Err(e) => return Err(e.into()),
         },
     };
-    let full_n = l.nrows();
-    let bordered = Bordered::new(&factor, constraints, full_n)?;
+    let bordered = Bordered::new(|x| factor.solve(x), constraints, n)?;
     let (factorization, below_shift) = match &factor {
         Factor::Llt(_) => (ShiftFactorization::Cholesky, 0),
         Factor::Ldlt(f) => (
@@ -577,19 +588,19 @@ pub fn eigs_shift_invert(
     let l_norm = sym_lower_norm1(l);
     let m_norm = mass.norm1();
 
-    let mut V = Mat::<f64>::zeros(full_n, m + 1);
-    let mut MV = Mat::<f64>::zeros(full_n, m + 1);
+    let mut V = Mat::<f64>::zeros(n, m + 1);
+    let mut MV = Mat::<f64>::zeros(n, m + 1);
     let mut T = Mat::<f64>::zeros(m, m);
-    let mut w = Mat::<f64>::zeros(full_n, 1);
-    let mut mw = Mat::<f64>::zeros(full_n, 1);
+    let mut w = Mat::<f64>::zeros(n, 1);
+    let mut mw = Mat::<f64>::zeros(n, 1);
     let mut rng = SplitMix(options.seed);
 
     // A random start (or restart) vector, M-orthogonalised against the first `j` basis vectors
     // and stored as column j. Returns false if nothing is left (the basis spans R^n).
     let mut random_column =
         |V: &mut Mat<f64>, MV: &mut Mat<f64>, j: usize| -> Result<bool, EigenError> {
-            let mut x = Mat::<f64>::zeros(full_n, 1);
-            let mut mx = Mat::<f64>::zeros(full_n, 1);
+            let mut x = Mat::<f64>::zeros(n, 1);
+            let mut mx = Mat::<f64>::zeros(n, 1);
             for v in col_mut(&mut x, 0) {
                 *v = rng.next_unit();
             }
@@ -668,7 +679,7 @@ pub fn eigs_shift_invert(
             } else {
                 // Invariant subspace: continue with a fresh direction, uncoupled.
                 beta_last = 0.0;
-                if j + 1 == n || !random_column(&mut V, &mut MV, j + 1)? {
+                if j + 1 == dim || !random_column(&mut V, &mut MV, j + 1)? {
                     col_mut(&mut V, j + 1).fill(0.0);
                     col_mut(&mut MV, j + 1).fill(0.0);
                 }
@@ -713,7 +724,7 @@ pub fn eigs_shift_invert(
         if ritz_ok {
             // Ritz vectors and the residuals of the original problem.
             let Ysel = Mat::<f64>::from_fn(m, k, |r, c| Y[(r, order[c])]);
-            let mut U = Mat::<f64>::zeros(full_n, k);
+            let mut U = Mat::<f64>::zeros(n, k);
             matmul(
                 U.as_mut(),
                 Accum::Replace,
@@ -724,8 +735,8 @@ pub fn eigs_shift_invert(
             );
             let lambda: Vec<f64> = order[..k].iter().map(|&i| sigma + 1.0 / theta[i]).collect();
             let mut res = vec![0.0; k];
-            let mut r = vec![0.0; full_n];
-            let mut mu = vec![0.0; full_n];
+            let mut r = vec![0.0; n];
+            let mut mu = vec![0.0; n];
             for c in 0..k {
                 let u = col(&U, c);
                 mass.mul(u, &mut mu);
@@ -745,19 +756,19 @@ pub fn eigs_shift_invert(
                 idx.sort_by(|&a, &b| lambda[a].total_cmp(&lambda[b]));
                 let pairs = Eigenpairs {
                     values: idx.iter().map(|&c| lambda[c]).collect(),
-                    vectors: Mat::from_fn(full_n, k, |row, c| U[(row, idx[c])]),
+                    vectors: Mat::from_fn(n, k, |row, c| U[(row, idx[c])]),
                     residuals: idx.iter().map(|&c| res[c]).collect(),
                     restarts,
                     solves,
                     factorization,
                     below_shift,
                 };
-                if m == k || m == n {
+                if m == k || m == dim {
                     return Ok(pairs); // the Krylov space is all of R^n: nothing can be missing
                 }
                 // Lock the k converged pairs (zero coupling) and expand from a fresh direction.
                 let kth = theta[order[k - 1]].abs();
-                let mut mu = Mat::<f64>::zeros(full_n, k);
+                let mut mu = Mat::<f64>::zeros(n, k);
                 matmul(
                     mu.as_mut(),
                     Accum::Replace,
@@ -781,7 +792,7 @@ pub fn eigs_shift_invert(
                 return Ok(pairs);
             }
         }
-        if restarts >= options.max_restarts || m == n && beta_last == 0.0 && restarts > 0 {
+        if restarts >= options.max_restarts || m == dim && beta_last == 0.0 && restarts > 0 {
             if worst.is_infinite() {
                 worst = order[..k]
                     .iter()
@@ -1171,7 +1182,11 @@ mod tests {
     fn constraints_restrict_the_spectrum_and_its_inertia() {
         let n = 200;
         let l = path_laplacian(n);
-        let unit = |i: usize| (0..n).map(|j| f64::from(u8::from(i == j))).collect::<Vec<_>>();
+        let unit = |i: usize| {
+            (0..n)
+                .map(|j| f64::from(u8::from(i == j)))
+                .collect::<Vec<_>>()
+        };
         // u₀ = 0 (and u_{n−1} = 0): the Dirichlet problem, the matrix without those rows.
         let ones = vec![1.0; n];
         for removed in [vec![0], vec![0, n - 1]] {
@@ -1217,7 +1232,9 @@ mod tests {
         }
         // ∫u = 0 under a non-uniform lumped mass, cᵀu = 1ᵀMu: the null vector of L is cut out
         // and the rest of the spectrum of Lu = λMu stays.
-        let mass: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * (i as f64 * 0.37).sin()).collect();
+        let mass: Vec<f64> = (0..n)
+            .map(|i| 1.0 + 0.5 * (i as f64 * 0.37).sin())
+            .collect();
         let all = eigs_shift_invert(
             l.as_ref(),
             Mass::Lumped(&mass),
@@ -1250,7 +1267,10 @@ mod tests {
         };
         assert!(matches!(
             eigs_shift_invert(l.as_ref(), Mass::Lumped(&ones), &twice),
-            Err(EigenError::InvalidOption { name: "constraints", .. })
+            Err(EigenError::InvalidOption {
+                name: "constraints",
+                ..
+            })
         ));
         let short = EigenOptions {
             constraints: vec![vec![1.0; 3]],

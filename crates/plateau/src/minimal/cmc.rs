@@ -70,7 +70,7 @@
 use super::descent::{
     area_change, descend, dot, project_admissible, Conditions, Descent, Manifold, Sink,
 };
-use super::newton::{dof_pattern, skew};
+use super::newton::dof_pattern;
 use super::pinkall_polthier::{
     area_increase, check_degenerate, max_displacement, project, AreaIncrease, LevelRecord, Phase,
 };
@@ -746,25 +746,13 @@ impl KktSystem {
         reference: DVec3,
     ) -> Result<(), MinimalError> {
         let h = super::newton::area_hessian(mesh, pos)?;
+        let hv = super::newton::volume_hessian(mesh, pos, reference);
         let p = self.pattern.symbolic();
         for j in 0..p.ncols() {
             for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
-                self.area_hessian[s] = h
-                    .block(VertexId(i as u32), VertexId(j as u32))
-                    .unwrap_or(DMat3::ZERO);
-            }
-        }
-        // ∂²vol/∂x_k∂x_{k+1} = −[x_{k+2} − c]ₓ/6, from ∇_k vol = (x_{k+1} − c)×(x_{k+2} − c)/6
-        // (eq. (3.5)); the diagonal blocks vanish, vol being linear in each corner.
-        self.volume_hessian.fill(DMat3::ZERO);
-        let slots = self.pattern.halfedge_slots();
-        for (f, t) in mesh.triangles().iter().enumerate() {
-            for k in 0..3 {
-                let opposite = pos[t[(k + 2) % 3]] - reference;
-                let block = skew(opposite) * (-1.0 / 6.0);
-                let [a, b] = slots[3 * f + k]; // halfedge k: corner k → k+1, slots (k, k+1), (k+1, k)
-                self.volume_hessian[a as usize] += block;
-                self.volume_hessian[b as usize] += block.transpose();
+                let (vi, vj) = (VertexId(i as u32), VertexId(j as u32));
+                self.area_hessian[s] = h.block(vi, vj).unwrap_or(DMat3::ZERO);
+                self.volume_hessian[s] = hv.block(vi, vj).unwrap_or(DMat3::ZERO);
             }
         }
         self.pattern

@@ -36,21 +36,44 @@
 //! reflected surface's spectrum that is even under the reflection (Neumann), the one with the
 //! boundary fixed its odd part (Dirichlet).
 //!
+//! **Constant mean curvature.** A surface critical for the area under a volume constraint,
+//! $\nabla\operatorname{area} = \lambda\nabla\operatorname{vol}_c$ at the admissible vertices
+//! (Polthier §3.2, eq. (3.5); λ = 2H), is stable when the second variation of
+//! $\operatorname{area} - \lambda\operatorname{vol}_c$ is positive on the variations that keep the
+//! volume to first order, $\sum_i\varphi_i\,d_i\cdot\nabla_i\operatorname{vol}_c = 0$
+//! (Barbosa–do Carmo). With [`IndexOptions::volume`] the quadratic form is
+//! $H_N - \lambda V_N$, $V_N$ the exact volume Hessian along the
+//! same directions, restricted to that hyperplane; it is again the exact second derivative of the
+//! Lagrangian along each path, and on a round sphere its eigenvalues tend to
+//! $(l(l+1) - 2)/R^2$, $l \ge 2$, at second order.
+//!
+//! **Translations.** Where every condition admits a translation t (a closed surface, a surface
+//! free on parallel planes), area and volume are invariant under it, and its normal part
+//! $\varphi_i = d_i\cdot t$ is a null direction of the smooth second variation; the discrete one
+//! is only near zero, of either sign, and would make the index ambiguous. Such translations are
+//! excluded: the variations are restricted to $\langle\varphi, d\cdot t\rangle_M = 0$ as well
+//! (`excluded_translations`). Rotations are not excluded: their normal parts vanish on surfaces of
+//! revolution about the axis, such as spheres.
+//!
 //! **Index.** The Morse index is the number of negative eigenvalues of $H_N$, read off an
-//! $LDL^\top$ factorisation by Sylvester's law of inertia; the lowest eigenvalues are computed by
-//! the shift-invert eigensolver with a shift below the spectrum found by bisection on Cholesky
+//! $LDL^\top$ factorisation by Sylvester's law of inertia, less the negative eigenvalues of the
+//! k×k matrix $S = C^\top H_N^{-1} C$ of the k constraints (Haynsworth's inertia formula, see
+//! [`crate::linalg::eigen`]); the lowest eigenvalues are computed by the shift-invert eigensolver,
+//! restricted to the constraints, with a shift below the spectrum found by bisection on Cholesky
 //! factorisations of $H_N - \sigma M$ (a factorisation succeeds exactly when σ lies below the
 //! smallest eigenvalue).
 
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use glam::DMat3;
 
 use super::mean_curvature::{check_positions, vertex_normals};
-use super::newton::area_hessian;
+use super::newton::{area_hessian, AreaHessian};
 use super::pinkall_polthier::free_gradient_norm;
 use super::MinimalError;
 use crate::fem::p1_mass_lumped;
 use crate::geometry::symmetry::{mean_edge_length, Line, Plane};
 use crate::geometry::{self, Positions};
+use crate::linalg::eigen::{orthonormal_constraints, Bordered};
 use crate::linalg::{
     eigs_shift_invert, Cholesky, CholeskyOptions, Condition, EigenOptions, Ldlt, Mass, SolveError,
     SymbolicCholesky,
@@ -68,19 +91,35 @@ pub struct IndexOptions {
     /// vertices and leaves the others free (the Plateau problem's condition). See the module
     /// docs for the variation each condition admits.
     pub conditions: Option<Vec<Condition>>,
+    /// A volume constraint: the index of a constant-mean-curvature surface among
+    /// volume-preserving variations (module docs); `None`: of the area.
+    pub volume: Option<VolumeConstraint>,
     /// Backward error of the reported eigenpairs (see [`crate::linalg::eigen`]).
     pub tolerance: f64,
 }
 
 impl Default for IndexOptions {
-    /// Six eigenvalues, boundary fixed, backward error 1e-10.
+    /// Six eigenvalues, boundary fixed, no volume constraint, backward error 1e-10.
     fn default() -> Self {
         IndexOptions {
             k: 6,
             conditions: None,
+            volume: None,
             tolerance: 1e-10,
         }
     }
+}
+
+/// The volume constraint of [`IndexOptions`]: the surface is critical for
+/// $\operatorname{area} - \lambda\operatorname{vol}_c$ (Polthier §3.2, eq. (3.5)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeConstraint {
+    /// The Lagrange multiplier λ of $\nabla\operatorname{area} = \lambda\nabla\operatorname{vol}$
+    /// (2H; 2/R on a sphere of radius R); `None`: the least-squares value at the surface
+    /// ([`volume_multiplier`](super::volume_multiplier)).
+    pub multiplier: Option<f64>,
+    /// The apex c of the volume cone (irrelevant for a closed surface).
+    pub reference: geometry::DVec3,
 }
 
 /// The Morse index of a discrete critical surface under its boundary conditions (module docs).
@@ -103,9 +142,16 @@ pub struct MorseIndex {
     /// $\min|D_{ii}|/\max|D_{ii}|$ of the $LDL^\top$ factorisation the index was read from: a
     /// tiny value means a nearly zero eigenvalue (a degenerate critical point).
     pub pivot_ratio: f64,
+    /// The multiplier λ used under a volume constraint (`None` without one).
+    pub multiplier: Option<f64>,
+    /// Number of translations the conditions admit (3 for a closed surface, 0 once a vertex is
+    /// fixed): symmetries of area and volume whose normal parts are near-null directions of
+    /// either sign, excluded from the variations (module docs).
+    pub excluded_translations: usize,
     /// Largest norm of the admissible part of the area gradient (Polthier eq. (3.3)) over the
-    /// unfixed vertices, the solver's convergence measure: the surface is critical when this is
-    /// at round-off level, and only then is the index meaningful.
+    /// unfixed vertices, the solver's convergence measure (under a volume constraint, of
+    /// $\nabla\operatorname{area} - \lambda\nabla\operatorname{vol}$): the surface is critical
+    /// when this is at round-off level, and only then is the index meaningful.
     pub max_free_gradient: f64,
 }
 
@@ -163,16 +209,36 @@ fn directional_area_hessian(
     free: &[VertexId],
     directions: &[geometry::DVec3],
 ) -> Result<SparseColMat<usize, f64>, MinimalError> {
-    let hessian = area_hessian(mesh, pos)?;
     let n = mesh.n_vertices();
-    let mut slot = vec![usize::MAX; n];
-    for (c, &v) in free.iter().enumerate() {
-        if v.idx() >= n || slot[v.idx()] != usize::MAX {
+    let mut seen = vec![false; n];
+    for &v in free {
+        if v.idx() >= n || std::mem::replace(&mut seen[v.idx()], true) {
             return Err(invalid_vertex(
                 v,
                 "must be a vertex of the mesh, listed once",
             ));
         }
+    }
+    Ok(directional_hessian(
+        &area_hessian(mesh, pos)?,
+        mesh,
+        free,
+        directions,
+    ))
+}
+
+/// $d_i^\top H_{ij} d_j$ of a 3×3-block Hessian on the `free` vertices (distinct, in range), in
+/// the pattern of [`directional_area_hessian`]: every column has its diagonal and the free
+/// neighbours below it.
+fn directional_hessian(
+    hessian: &AreaHessian,
+    mesh: &SurfaceMesh,
+    free: &[VertexId],
+    directions: &[geometry::DVec3],
+) -> SparseColMat<usize, f64> {
+    let n = mesh.n_vertices();
+    let mut slot = vec![usize::MAX; n];
+    for (c, &v) in free.iter().enumerate() {
         slot[v.idx()] = c;
     }
     let mut col_ptr = vec![0usize];
@@ -189,9 +255,10 @@ fn directional_area_hessian(
             if ci == usize::MAX || ci <= cj {
                 continue;
             }
-            if let Some(b) = hessian.block(vi, vj) {
-                column.push((ci, directions[ci].dot(b * dj)));
-            }
+            // Every neighbour's slot is stored, zero or not, so that two Hessians on the same
+            // vertices share one pattern.
+            let b = hessian.block(vi, vj).unwrap_or(DMat3::ZERO);
+            column.push((ci, directions[ci].dot(b * dj)));
         }
         column.sort_unstable_by_key(|e| e.0);
         column.dedup_by_key(|e| e.0);
@@ -203,7 +270,7 @@ fn directional_area_hessian(
     }
     let m = free.len();
     let symbolic = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
-    Ok(SparseColMat::new(symbolic, values))
+    SparseColMat::new(symbolic, values)
 }
 
 /// Below this length of the admitted part $P_iN_i$ of a constrained vertex's unit normal the
@@ -348,22 +415,89 @@ pub fn morse_index(
         }
         .into());
     }
-    let gradient = geometry::area_gradient(mesh, pos);
-    let max_free_gradient = free_gradient_norm(conditions, &gradient);
-    let h = directional_area_hessian(mesh, pos, &free, &directions)?;
+    let mut gradient = geometry::area_gradient(mesh, pos);
+    let mut h = directional_area_hessian(mesh, pos, &free, &directions)?;
     let lumped = p1_mass_lumped(mesh, pos).map_err(MinimalError::from)?;
     let mass: Vec<f64> = free.iter().map(|&v| lumped[v]).collect();
+    let mut constraints = Vec::new();
+    let multiplier = match options.volume {
+        None => None,
+        Some(VolumeConstraint {
+            multiplier,
+            reference,
+        }) => {
+            let lambda = match multiplier {
+                Some(l) if l.is_finite() => l,
+                Some(l) => {
+                    return Err(MinimalError::InvalidSetting {
+                        name: "volume multiplier",
+                        value: l,
+                        reason: "must be finite",
+                    }
+                    .into())
+                }
+                None => super::volume_multiplier(mesh, pos, conditions, reference).ok_or(
+                    MinimalError::InvalidSetting {
+                        name: "volume multiplier",
+                        value: f64::NAN,
+                        reason: "undefined: the admissible volume gradient vanishes",
+                    },
+                )?,
+            };
+            // The second variation of area − λ vol, among variations that keep the volume to
+            // first order: Σ φ_i d_i·∇vol_i = 0.
+            let shifted: Positions = pos.as_slice().iter().map(|p| *p - reference).collect();
+            let grad_vol = geometry::volume_gradient(mesh, &shifted);
+            let hv = directional_hessian(
+                &super::newton::volume_hessian(mesh, pos, reference),
+                mesh,
+                &free,
+                &directions,
+            );
+            h.val_mut()
+                .iter_mut()
+                .zip(hv.val())
+                .for_each(|(a, v)| *a -= lambda * v);
+            constraints.push(
+                free.iter()
+                    .zip(&directions)
+                    .map(|(&v, d)| d.dot(grad_vol[v]))
+                    .collect::<Vec<f64>>(),
+            );
+            for (g, gv) in gradient.as_mut_slice().iter_mut().zip(grad_vol.as_slice()) {
+                *g -= lambda * *gv;
+            }
+            Some(lambda)
+        }
+    };
+    let max_free_gradient = free_gradient_norm(conditions, &gradient);
+    // Translations the conditions admit: ⟨φ, t·d⟩_M = 0 for each.
+    let translations = admissible_translations(mesh, conditions);
+    for t in &translations {
+        constraints.push(
+            (0..free.len())
+                .map(|j| mass[j] * directions[j].dot(*t))
+                .collect(),
+        );
+    }
 
-    // Index: inertia of H_N (Sylvester).
+    // Index: the inertia of H_N (Sylvester), restricted to the constraints (Haynsworth).
     let chol_opts = CholeskyOptions::default();
     let symbolic = SymbolicCholesky::new(h.symbolic(), &chol_opts)?;
     let ldlt = Ldlt::factor(&symbolic, h.as_ref())?;
-    let index = ldlt.inertia().negative;
+    let m = free.len();
+    let bordered = Bordered::new(
+        |x| ldlt.solve_in_place(x),
+        orthonormal_constraints(&constraints, m)?,
+        m,
+    )?;
+    let index = ldlt.inertia().negative - bordered.negative_schur;
     let pivot_ratio = ldlt.pivot_ratio();
 
-    // A shift just below the spectrum, by bisection on Cholesky factorisations of H − σM.
+    // A shift just below the spectrum, by bisection on Cholesky factorisations of H − σM (the
+    // unconstrained spectrum, which the constrained one interlaces from above).
     let sigma = shift_below_spectrum(&h, &mass, &symbolic)?;
-    let k = options.k.min(free.len());
+    let k = options.k.min(m.saturating_sub(constraints.len()).max(1));
     let eig = eigs_shift_invert(
         h.as_ref(),
         Mass::Lumped(&mass),
@@ -371,6 +505,7 @@ pub fn morse_index(
             k,
             sigma,
             tolerance: options.tolerance,
+            constraints,
             ..Default::default()
         },
     )?;
@@ -380,9 +515,42 @@ pub fn morse_index(
         residuals: eig.residuals,
         free_vertices: free.len(),
         held_vertices,
+        multiplier,
+        excluded_translations: translations.len(),
         pivot_ratio,
         max_free_gradient,
     })
+}
+
+/// Unit translations t that every condition admits (an orthonormal basis of them): none once a
+/// referenced vertex is fixed; else the null space of
+/// $\sum_{\text{lines}}(I - dd^\top) + \sum_{\text{planes}} nn^\top$.
+fn admissible_translations(mesh: &SurfaceMesh, conditions: &[Condition]) -> Vec<geometry::DVec3> {
+    let mut g = DMat3::ZERO;
+    for v in mesh.vertices().filter(|v| !mesh.is_unreferenced(*v)) {
+        g += match conditions[v.idx()] {
+            Condition::Free => continue,
+            Condition::Fixed(_) => return Vec::new(),
+            Condition::OnLine { direction, .. } => {
+                let d = direction.normalize();
+                DMat3::IDENTITY - super::newton::outer(d, d)
+            }
+            Condition::InPlane { normal, .. } => {
+                let n = normal.normalize();
+                super::newton::outer(n, n)
+            }
+        };
+    }
+    let m = faer::Mat::<f64>::from_fn(3, 3, |i, j| g.col(j)[i]);
+    let Ok(eig) = m.self_adjoint_eigen(faer::Side::Lower) else {
+        return Vec::new();
+    };
+    let scale = (0..3).map(|i| eig.S()[i].abs()).fold(1.0, f64::max);
+    let u = eig.U();
+    (0..3)
+        .filter(|&i| eig.S()[i].abs() <= 1e-9 * scale)
+        .map(|i| geometry::DVec3::new(u[(0, i)], u[(1, i)], u[(2, i)]))
+        .collect()
 }
 
 /// A σ < λ_min of $H u = \lambda M u$ (M diagonal) within a few percent of the bracket width of
@@ -803,5 +971,143 @@ mod tests {
         };
         let e = morse_index(&s.mesh, &s.positions, &opts).unwrap_err();
         assert!(e.to_string().contains("expected 25 values, got 3"), "{e}");
+    }
+
+    use crate::minimal::{solve_cmc, CmcProblem, MinimalProblem, MinimalSettings};
+    use crate::shapes::{icosphere, Icosphere};
+
+    /// A discrete constant-mean-curvature sphere: an icosphere relaxed at its own volume, and its
+    /// multiplier.
+    fn cmc_sphere(level: usize) -> (SurfaceMesh, Positions, f64, f64) {
+        let s = icosphere(&Icosphere { level, radius: 1.0 }).unwrap();
+        let volume = geometry::enclosed_volume(&s.mesh, &s.positions).unwrap();
+        let n = s.mesh.n_vertices();
+        let minimal =
+            MinimalProblem::new(s.mesh.clone(), s.positions, vec![Condition::Free; n]).unwrap();
+        let problem = CmcProblem::new(minimal, volume, DVec3::ZERO).unwrap();
+        let r = solve_cmc(&problem, &MinimalSettings::default()).unwrap();
+        assert!(r.result.converged, "{:?}", r.result.stop);
+        (r.result.mesh, r.result.positions, volume, r.multiplier)
+    }
+
+    #[test]
+    fn a_round_sphere_is_stable_among_volume_preserving_variations() {
+        // On the sphere of radius R the Jacobi operator of area − λ vol (λ = 2/R) is
+        // −Δ − 2/R²: eigenvalues (l(l+1) − 2)/R². Barbosa–do Carmo: under the volume constraint
+        // (l = 0 excluded) and without the translations (l = 1, the null directions) the sphere
+        // is stable, with lowest eigenvalue 4/R² (five times) and then 10/R² (seven times).
+        // Area alone (no constraint) has the second variation ∫|∇φ|² + (H² − |A|²)φ², i.e.
+        // (l(l+1) + 2)/R²: 2/R² for l = 0, then 8/R² (translations still excluded). Each
+        // converges at second order on the relaxed icospheres of levels 3 and 4.
+        let mut errors = Vec::new();
+        for level in [3, 4] {
+            let (mesh, pos, volume, lambda) = cmc_sphere(level);
+            let r = (3.0 * volume / (4.0 * std::f64::consts::PI)).cbrt();
+            let opts = |volume: Option<VolumeConstraint>| IndexOptions {
+                k: 12,
+                conditions: Some(vec![Condition::Free; mesh.n_vertices()]),
+                volume,
+                ..Default::default()
+            };
+            let constrained = morse_index(
+                &mesh,
+                &pos,
+                &opts(Some(VolumeConstraint {
+                    multiplier: None,
+                    reference: DVec3::ZERO,
+                })),
+            )
+            .unwrap();
+            assert_eq!(constrained.index, 0, "{constrained:?}");
+            assert_eq!(constrained.excluded_translations, 3);
+            let m = constrained.multiplier.unwrap();
+            assert!(
+                (m - lambda).abs() < 1e-9 * lambda && (m * r - 2.0).abs() < 0.01,
+                "{m}"
+            );
+            assert!(constrained.max_free_gradient < 1e-10, "{constrained:?}");
+            // Relative errors of the eigenvalues in units of 1/R², for the multiplicities.
+            let error = |values: &[f64], want: f64| {
+                values
+                    .iter()
+                    .map(|x| (x * r * r - want).abs() / want)
+                    .fold(0.0, f64::max)
+            };
+            let l = &constrained.lowest;
+            let area = morse_index(&mesh, &pos, &opts(None)).unwrap();
+            assert_eq!((area.index, area.excluded_translations), (0, 3));
+            let a = &area.lowest;
+            errors.push([
+                error(&l[..5], 4.0),
+                error(&l[5..12], 10.0),
+                error(&a[..1], 2.0),
+                error(&a[1..6], 8.0),
+            ]);
+            // The multiplier given explicitly, and any reference point, give the same.
+            let given = morse_index(
+                &mesh,
+                &pos,
+                &opts(Some(VolumeConstraint {
+                    multiplier: Some(m),
+                    reference: DVec3::new(0.3, -0.2, 0.1),
+                })),
+            )
+            .unwrap();
+            for (a, b) in given.lowest.iter().zip(l) {
+                assert!((a - b).abs() < 1e-8 * b, "{a} vs {b}");
+            }
+        }
+        for j in 0..4 {
+            let ratio = errors[0][j] / errors[1][j];
+            assert!(
+                (3.5..4.5).contains(&ratio) && errors[1][j] < 0.01,
+                "second order: {errors:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn translations_are_excluded_only_where_the_conditions_admit_them() {
+        // The catenoid free on its two planes z = ±h: horizontal translations slide it along
+        // them (two excluded); fixing one vertex admits none.
+        let (k, rows, h) = (24, 12, 0.5);
+        let w = catenoid_waists(k, rows, h)[1];
+        let c = catenoid(k, rows, w);
+        let (mesh, pos) = (&c.mesh, &c.positions);
+        let plane = |z: f64| Condition::InPlane {
+            point: DVec3::new(0.0, 0.0, z),
+            normal: DVec3::Z,
+        };
+        let mut conditions: Vec<Condition> = mesh
+            .vertices()
+            .map(|v| match pos[v].z {
+                z if (z - h).abs() < 1e-12 => plane(h),
+                z if (z + h).abs() < 1e-12 => plane(-h),
+                _ => Condition::Free,
+            })
+            .collect();
+        assert_eq!(admissible_translations(mesh, &conditions).len(), 2);
+        let free = morse_index(
+            mesh,
+            pos,
+            &IndexOptions {
+                conditions: Some(conditions.clone()),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(free.excluded_translations, 2);
+        conditions[0] = Condition::Fixed(pos[VertexId(0)]);
+        assert!(admissible_translations(mesh, &conditions).is_empty());
+        let lines = vec![
+            Condition::OnLine {
+                point: DVec3::ZERO,
+                direction: DVec3::X,
+            };
+            mesh.n_vertices()
+        ];
+        let t = admissible_translations(mesh, &lines);
+        assert_eq!(t.len(), 1);
+        assert!((t[0].x.abs() - 1.0).abs() < 1e-12, "{t:?}");
     }
 }

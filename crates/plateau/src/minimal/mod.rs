@@ -45,7 +45,10 @@ pub use descent::{
     area_change, gradient_descent, gradient_descent_observed, nonlinear_cg, nonlinear_cg_observed,
     project_admissible,
 };
-pub use index::{morse_index, normal_area_hessian, symmetry_conditions, IndexOptions, MorseIndex};
+pub use index::{
+    morse_index, normal_area_hessian, symmetry_conditions, IndexOptions, MorseIndex,
+    VolumeConstraint,
+};
 pub use mcf::{default_time_step, mean_curvature_flow, mean_curvature_flow_observed};
 pub use mean_curvature::{
     mean_curvature_function, mean_curvature_functional, mean_curvature_vector,

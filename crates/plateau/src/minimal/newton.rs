@@ -321,6 +321,26 @@ pub fn area_hessian(mesh: &SurfaceMesh, pos: &Positions) -> Result<AreaHessian, 
     Ok(h)
 }
 
+/// The exact Hessian of the oriented cone volume about `reference`,
+/// $\operatorname{vol}_c = \tfrac16\sum_T\langle x_0 - c, (x_1 - c)\times(x_2 - c)\rangle$ (Polthier
+/// §3.2), in the block layout of [`AreaHessian`]: from $\nabla_k\operatorname{vol} =
+/// \tfrac16(x_{k+1} - c)\times(x_{k+2} - c)$ (eq. (3.5)),
+/// $\partial^2\operatorname{vol}/\partial x_k\partial x_{k+1} = -\tfrac16[x_{k+2} - c]_\times$, and the
+/// diagonal blocks vanish (the volume is linear in each corner).
+pub(crate) fn volume_hessian(mesh: &SurfaceMesh, pos: &Positions, reference: DVec3) -> AreaHessian {
+    let mut h = AreaHessian::zeroed(P1Pattern::new(mesh));
+    let slots = h.pattern.halfedge_slots();
+    for (f, t) in mesh.triangles().iter().enumerate() {
+        for k in 0..3 {
+            let block = skew(pos[t[(k + 2) % 3]] - reference) * (-1.0 / 6.0);
+            let [a, b] = slots[3 * f + k]; // halfedge k: corner k → k+1, slots (k, k+1), (k+1, k)
+            h.blocks[a as usize] += block;
+            h.blocks[b as usize] += block.transpose();
+        }
+    }
+    h
+}
+
 /// One diagonal block of the Newton matrix $B^\top(H + \mu L\otimes I)B$ in per-vertex frames:
 /// its DOFs are the frame vectors `first[v] .. first[v] + k[v]` of every vertex v, numbered vertex
 /// by vertex, with the block's fixed lower-triangle pattern, symbolic factorisation and factor.
