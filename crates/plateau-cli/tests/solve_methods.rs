@@ -160,7 +160,9 @@ fn a_negative_volume_and_a_reference_point_reach_the_hemispheres() {
     // origin has volume −2π/3 and bulges away from its normals: λ = −2/R = −2. Above it, the
     // cone over c = (0, 0, 1) loses the cone ⟨c, a⟩/3 from c over the boundary (a the vector
     // area of the boundary polygon, ≈ π): 2π/3 − π/3 = π/3 there gives the upper hemisphere,
-    // λ = 2.
+    // λ = 2. Both are stable among volume-preserving variations (every spherical cap is): with
+    // the boundary fixed the Jacobi operator −Δ − 2 has the eigenvalue 0 on z, which the volume
+    // constraint excludes, and then 4 twice (xz, yz).
     use std::f64::consts::PI;
     let dir = tempfile::tempdir().unwrap();
     let cases = [
@@ -175,7 +177,7 @@ fn a_negative_volume_and_a_reference_point_reach_the_hemispheres() {
         let file = dir.path().join(format!("{name}.toml"));
         std::fs::write(&file, disk_at_volume(&constraint)).unwrap();
         let out = dir.path().join(name);
-        let run = solve(&file, &out, &[]);
+        let run = solve(&file, &out, &["--index=3"]);
         assert_eq!(
             run.status.code(),
             Some(0),
@@ -184,6 +186,22 @@ fn a_negative_volume_and_a_reference_point_reach_the_hemispheres() {
         );
         let r = report(&out);
         assert_eq!(r["converged"], true, "{name}");
+        let m = &r["morse_index"];
+        assert_eq!(
+            (&m["index"], &m["excluded_translations"]),
+            (&0.into(), &0.into()),
+            "{m}"
+        );
+        let lowest: Vec<f64> = m["lowest"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!(
+            lowest[..2].iter().all(|l| (l - 4.0).abs() < 0.2),
+            "{name}: {lowest:?}"
+        );
         let c = &r["volume_constraint"];
         assert!(c["error"].as_f64().unwrap().abs() <= 1e-12, "{name}: {c}");
         let reference = if side > 0.0 { 1.0 } else { 0.0 };
