@@ -68,7 +68,8 @@
 //! i.e. $\lambda = 2A/(3V)$.
 
 use super::descent::{
-    area_change, descend, dot, project_admissible, Conditions, Descent, Manifold, Sink,
+    area_change, descend, dot, project_admissible, Conditions, Descent, DescentEnd, Flips,
+    Manifold, Sink,
 };
 use super::newton::dof_pattern;
 use super::pinkall_polthier::{
@@ -510,13 +511,21 @@ pub fn solve_cmc_using<'a>(
             CmcMethod::Newton => newton_iterations(&mut run, may_flip)?,
             CmcMethod::Ncg => {
                 let mut level = volume_level(&current, &mp.conditions, problem, 1);
-                CmcNewtonEnd::Done(descend(
+                match descend(
                     &current,
                     &mut level,
                     &mut run,
                     Descent::PolakRibiere,
                     settings.degenerate_tolerance,
-                )?)
+                    if may_flip {
+                        Flips::WhenStuck
+                    } else {
+                        Flips::Never
+                    },
+                )? {
+                    DescentEnd::Stop(s) => CmcNewtonEnd::Done(s),
+                    DescentEnd::NeedsFlip => CmcNewtonEnd::NeedsFlip,
+                }
             }
         };
         state = CmcState {

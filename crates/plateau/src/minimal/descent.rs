@@ -207,14 +207,46 @@ struct Trial {
     grad: Option<(VertexData<DVec3>, f64)>,
 }
 
-/// Runs the descent from `sink.current()` until the sink is done or a line search fails.
+/// How [`descend`] ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum DescentEnd {
+    /// Done (`None`: the sink is done), or with this stop.
+    Stop(Option<StopReason>),
+    /// The connectivity is no longer Delaunay (see [`Flips`]): flip and descend again.
+    NeedsFlip,
+}
+
+/// When [`descend`] hands a connectivity that is no longer Delaunay back for edge flips.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Flips {
+    /// Never.
+    Never,
+    /// When a line search fails on it (the volume-constrained descent, whose Newton iteration
+    /// also flips only when stuck, so that both reach the same surface).
+    WhenStuck,
+    /// Also every [`FLIP_CHECK_EVERY`] iterations (the area descents).
+    Periodically,
+}
+
+/// Iterations between the Delaunay checks of a descent with flips. A check is one pass over
+/// the edges, cheap beside the line searches' area and gradient evaluations.
+const FLIP_CHECK_EVERY: usize = 10;
+
+/// Runs the descent from `sink.current()` until the sink is done or a line search fails; by
+/// `flips`, it also ends when `mesh` is no longer Delaunay (by
+/// [`NON_DELAUNAY_TOLERANCE`](geometry::NON_DELAUNAY_TOLERANCE)), so that the caller can flip.
 pub(crate) fn descend(
     mesh: &SurfaceMesh,
     manifold: &mut impl Manifold,
     sink: &mut impl Sink,
     method: Descent,
     degenerate_tolerance: f64,
-) -> Result<Option<StopReason>, MinimalError> {
+    flips: Flips,
+) -> Result<DescentEnd, MinimalError> {
+    let needs_flip = |x: &Positions| {
+        flips != Flips::Never && !geometry::is_delaunay(mesh, x, geometry::NON_DELAUNAY_TOLERANCE)
+    };
+    let mut iterations = 0;
     let phase = match method {
         Descent::Gradient => Phase::GradientDescent,
         Descent::PolakRibiere => Phase::Ncg,
@@ -266,10 +298,21 @@ pub(crate) fn descend(
             }
         };
         let Some(trial) = trial else {
-            return Ok(Some(StopReason::LineSearchFailed));
+            if needs_flip(&x) {
+                return Ok(DescentEnd::NeedsFlip);
+            }
+            return Ok(DescentEnd::Stop(Some(StopReason::LineSearchFailed)));
         };
         sink.accept(trial.y.clone(), phase)?;
         x = trial.y;
+        iterations += 1;
+        if flips == Flips::Periodically
+            && iterations % FLIP_CHECK_EVERY == 0
+            && !sink.done()
+            && needs_flip(&x)
+        {
+            return Ok(DescentEnd::NeedsFlip);
+        }
         let g_new = match trial.grad {
             Some((gy, _)) => gy,
             None => manifold.gradient(&x)?,
@@ -300,7 +343,7 @@ pub(crate) fn descend(
         }
         g = g_new;
     }
-    Ok(None)
+    Ok(DescentEnd::Stop(None))
 }
 
 /// Evaluates the trial point x + t·d (retracted); `None` if a triangle degenerates there.
@@ -502,16 +545,42 @@ fn run_descent<'a>(
         observer(h);
         std::ops::ControlFlow::Continue(())
     });
-    let mut manifold = Conditions {
-        mesh: &problem.mesh,
-        conditions: &problem.conditions,
-    };
-    let stop = descend(
-        &problem.mesh,
-        &mut manifold,
-        &mut run,
-        method,
-        settings.degenerate_tolerance,
-    )?;
+    // With flips (`delaunay_flips`), as `solve_minimal` does: flip before descending and
+    // whenever the descent leaves the connectivity non-Delaunay, each time restarting from
+    // steepest descent on the flipped connectivity.
+    let mut stop = None;
+    for round in 0..=MAX_DESCENT_FLIP_ROUNDS {
+        let flips = settings.delaunay_flips && round < MAX_DESCENT_FLIP_ROUNDS;
+        if flips && !run.done() {
+            run.flip()?;
+        }
+        let mesh = run.mesh.clone();
+        let mut manifold = Conditions {
+            mesh: &mesh,
+            conditions: &problem.conditions,
+        };
+        match descend(
+            &mesh,
+            &mut manifold,
+            &mut run,
+            method,
+            settings.degenerate_tolerance,
+            if flips {
+                Flips::Periodically
+            } else {
+                Flips::Never
+            },
+        )? {
+            DescentEnd::Stop(s) => {
+                stop = s;
+                break;
+            }
+            DescentEnd::NeedsFlip => {}
+        }
+    }
     Ok(run.finish(stop))
 }
+
+/// Flip rounds of a first-order descent at most; after them it goes on without flips on the
+/// last connectivity.
+const MAX_DESCENT_FLIP_ROUNDS: usize = 100;
