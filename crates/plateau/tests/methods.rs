@@ -833,7 +833,10 @@ fn edge_flips_keep_the_first_order_methods_off_collapsing_triangles() {
     // the minimising sequence collapses triangles, and NCG ends on a degenerate surface. With
     // edge flips towards Delaunay, before the descent and whenever it leaves the connectivity
     // non-Delaunay, NCG converges with healthy triangles and gradient descent keeps them.
-    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/problems/enneper.toml");
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/problems/enneper.toml"
+    );
     let spec = plateau::problem::Problem::from_file(std::path::Path::new(example)).unwrap();
     let s = spec.initial_surface(std::path::Path::new(".")).unwrap();
     let p = MinimalProblem::new(s.mesh, s.positions, s.conditions).unwrap();
@@ -849,10 +852,22 @@ fn edge_flips_keep_the_first_order_methods_off_collapsing_triangles() {
             .to_degrees()
     };
     let flipped = nonlinear_cg(&p, &with(true, 5000)).unwrap();
-    assert!(flipped.converged, "{:?} {:e}", flipped.stop, flipped.gradient_ratio);
-    assert!(flipped.flips > 0 && min_angle(&flipped) > 10.0, "{}", min_angle(&flipped));
+    assert!(
+        flipped.converged,
+        "{:?} {:e}",
+        flipped.stop, flipped.gradient_ratio
+    );
+    assert!(
+        flipped.flips > 0 && min_angle(&flipped) > 10.0,
+        "{}",
+        min_angle(&flipped)
+    );
     let fixed = nonlinear_cg(&p, &with(false, 5000)).unwrap();
-    assert!(!fixed.converged && min_angle(&fixed) < 1.0, "{}", min_angle(&fixed));
+    assert!(
+        !fixed.converged && min_angle(&fixed) < 1.0,
+        "{}",
+        min_angle(&fixed)
+    );
     assert_eq!(fixed.flips, 0);
     // The flipped surface has less area than the collapsed one.
     assert!(flipped.final_area < fixed.final_area);
