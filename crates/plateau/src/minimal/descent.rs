@@ -224,9 +224,15 @@ pub(crate) enum Flips {
     /// When a line search fails on it (the volume-constrained descent, whose Newton iteration
     /// also flips only when stuck, so that both reach the same surface).
     WhenStuck,
-    /// Also every [`FLIP_CHECK_EVERY`] iterations (the area descents).
+    /// Also when a check every [`FLIP_CHECK_EVERY`] iterations finds a triangle angle below
+    /// [`SLIVER_ANGLE`] (the area descents: a triangle is collapsing, which a flip may stop;
+    /// healthy meshes that are briefly non-Delaunay on the way keep their connectivity).
     Periodically,
 }
+
+/// A triangle angle below this counts as collapsing for [`Flips::Periodically`] (5°, as
+/// `solve_minimal`'s check after convergence).
+const SLIVER_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 /// Iterations between the Delaunay checks of a descent with flips. A check is one pass over
 /// the edges, cheap beside the line searches' area and gradient evaluations.
@@ -309,6 +315,7 @@ pub(crate) fn descend(
         if flips == Flips::Periodically
             && iterations % FLIP_CHECK_EVERY == 0
             && !sink.done()
+            && geometry::min_angle(mesh, &x).is_some_and(|a| a < SLIVER_ANGLE)
             && needs_flip(&x)
         {
             return Ok(DescentEnd::NeedsFlip);
