@@ -142,6 +142,14 @@ static CATALOG: &[ShapeSpec] = &[
         params: &[p("radius", Float, "1", "circumradius")],
     },
     ShapeSpec {
+        name: "cube",
+        summary: "the cube surface [-s/2, s/2]^3, n x n squares per face split by a diagonal (V = 6n^2 + 2; the CMC bubble's start)",
+        params: &[
+            p("n", Int, "4", "squares along each edge (>= 1)"),
+            p("size", Float, "1", "edge length s"),
+        ],
+    },
+    ShapeSpec {
         name: "icosphere",
         summary: "icosahedron refined by 1-to-4 subdivision projected to the sphere (V = 10*4^k+2)",
         params: &[
@@ -282,6 +290,7 @@ pub fn generate(name: &str, args: &[(String, String)]) -> Result<Shape, ShapeErr
         "cylinder" => revolution::cylinder(&a.cylinder()?),
         "torus" => revolution::torus(&a.torus()?),
         "octahedron" => platonic::octahedron(&a.octahedron()?),
+        "cube" => cube::cube(&a.cube()?),
         "icosphere" => platonic::icosphere(&a.icosphere()?),
         "catenoid" => revolution::catenoid(&a.catenoid()?),
         "helicoid" => revolution::helicoid(&a.helicoid()?),
@@ -481,6 +490,13 @@ impl<'a> Args<'a> {
         })
     }
 
+    fn cube(&self) -> Result<Cube, ShapeError> {
+        Ok(Cube {
+            n: self.count("n")?,
+            size: self.float("size")?,
+        })
+    }
+
     fn icosphere(&self) -> Result<Icosphere, ShapeError> {
         Ok(Icosphere {
             level: self.count("level")?,
@@ -595,6 +611,7 @@ mod tests {
             no_args("octahedron").octahedron().unwrap(),
             Octahedron::default()
         );
+        assert_eq!(no_args("cube").cube().unwrap(), Cube::default());
         assert_eq!(
             no_args("icosphere").icosphere().unwrap(),
             Icosphere::default()
