@@ -698,6 +698,43 @@ fn index_under_a_mirror_plane_is_the_even_half_of_the_reflected_surface() {
 }
 
 #[test]
+fn index_holds_a_line_in_the_surface_and_frees_a_transverse_mirror() {
+    // The unit square in z = 0: its side x = 0 sliding along that line admits only tangential
+    // motion (held: the spectrum of the fixed boundary); free in the mirror plane x = 0 it is
+    // the Neumann condition there, which lowers every eigenvalue (−Δ: 2π² → 5π²/4).
+    let dir = tempfile::tempdir().unwrap();
+    let g = dir.path().join("g.obj");
+    ok(&[
+        "generate",
+        "grid",
+        "--nx",
+        "16",
+        "--ny",
+        "16",
+        "-o",
+        g.to_str().unwrap(),
+    ]);
+    let json = |extra: &[&str]| -> serde_json::Value {
+        serde_json::from_str(&ok(
+            &[&["index", g.to_str().unwrap(), "--json"], extra].concat()
+        ))
+        .unwrap()
+    };
+    let fixed = json(&[]);
+    let line = json(&["--line", "0,0,0,0,1,0"]);
+    assert_eq!(lowest_of(&line), lowest_of(&fixed));
+    assert_eq!(line["held_vertices"], 17, "{line}");
+    let mirror = json(&["--plane", "1,0,0,0"]);
+    assert_eq!(mirror["held_vertices"], 0, "{mirror}");
+    let (d, n) = (lowest_of(&fixed)[0], lowest_of(&mirror)[0]);
+    let pi2 = std::f64::consts::PI.powi(2);
+    assert!(
+        (d - 2.0 * pi2).abs() < 0.02 * d && (n - 1.25 * pi2).abs() < 0.02 * n,
+        "{d} {n}"
+    );
+}
+
+#[test]
 fn the_relaxed_cube_is_a_stable_bubble_among_volume_preserving_variations() {
     // The unit cube relaxed at volume 1: index 0 once the volume is kept and the three
     // translations are excluded; the lowest eigenvalues approximate 4/R² of the round sphere
