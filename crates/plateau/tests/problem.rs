@@ -299,8 +299,13 @@ fn surface_needs_exactly_one_source() {
 
 #[test]
 fn unknown_generator_and_param() {
-    let e = err("[surface]\ngenerator = \"cube\"\n");
-    assert_invalid(&e, "surface.generator", Some(2), "unknown generator 'cube'");
+    let e = err("[surface]\ngenerator = \"dodecahedron\"\n");
+    assert_invalid(
+        &e,
+        "surface.generator",
+        Some(2),
+        "unknown generator 'dodecahedron'",
+    );
     let e = err("[surface]\ngenerator = \"cylinder\"\nparams = { m = 16, rows = 4 }\n");
     assert_invalid(&e, "surface.params.rows", Some(3), "no parameter 'rows'");
     let e = err("[surface]\ngenerator = \"cylinder\"\nparams = { m = 1.5 }\n");

@@ -68,7 +68,7 @@ use glam::DMat3;
 
 use super::mean_curvature::{check_positions, vertex_normals};
 use super::newton::{area_hessian, AreaHessian};
-use super::pinkall_polthier::free_gradient_norm;
+use super::pinkall_polthier::{boundary_fixed, free_gradient_norm};
 use super::MinimalError;
 use crate::fem::p1_mass_lumped;
 use crate::geometry::symmetry::{mean_edge_length, Line, Plane};
@@ -362,7 +362,7 @@ pub fn morse_index(
         .into());
     }
     let n = mesh.n_vertices();
-    let boundary_fixed: Vec<Condition>;
+    let fixed: Vec<Condition>;
     let conditions = match &options.conditions {
         Some(c) if c.len() != n => {
             return Err(MinimalError::DimensionMismatch {
@@ -374,17 +374,8 @@ pub fn morse_index(
         }
         Some(c) => c.as_slice(),
         None => {
-            boundary_fixed = mesh
-                .vertices()
-                .map(|v| {
-                    if mesh.is_boundary_vertex(v) {
-                        Condition::Fixed(pos[v])
-                    } else {
-                        Condition::Free
-                    }
-                })
-                .collect();
-            &boundary_fixed
+            fixed = boundary_fixed(mesh, pos);
+            &fixed
         }
     };
     let normals = vertex_normals(mesh, pos)?;

@@ -2148,16 +2148,7 @@ mod tests {
 
     fn check_full_step(ordering: NewtonOrdering) {
         let (mesh, pos) = test_util::grid(5, 4, 0.2, 0.35, 7);
-        let conditions: Vec<Condition> = mesh
-            .vertices()
-            .map(|v| {
-                if mesh.is_boundary_vertex(v) {
-                    Condition::Fixed(pos[v])
-                } else {
-                    Condition::Free
-                }
-            })
-            .collect();
+        let conditions = super::super::pinkall_polthier::boundary_fixed(&mesh, &pos);
         let mut sys = NewtonSystem::new(&mesh, &conditions, &pos, ordering).unwrap();
         sys.linearise(&mesh, &pos, 1).unwrap();
         sys.set_frames(&mesh, &pos).unwrap();

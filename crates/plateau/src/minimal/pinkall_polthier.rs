@@ -74,16 +74,7 @@ impl MinimalProblem {
     /// As [`MinimalProblem::new`].
     pub fn fixed_boundary(mesh: SurfaceMesh, initial: Positions) -> Result<Self, MinimalError> {
         check_positions(&mesh, &initial)?;
-        let conditions = mesh
-            .vertices()
-            .map(|v| {
-                if mesh.is_boundary_vertex(v) || mesh.is_unreferenced(v) {
-                    Condition::Fixed(initial[v])
-                } else {
-                    Condition::Free
-                }
-            })
-            .collect();
+        let conditions = boundary_fixed(&mesh, &initial);
         Self::new(mesh, initial, conditions)
     }
 
@@ -263,6 +254,20 @@ pub(crate) fn translation_direction(mesh: &SurfaceMesh, conditions: &[Condition]
 
 /// Orthonormal basis of the admissible directions of a vertex: k = 3 (free), 2 (plane), 1
 /// (line) or 0 (fixed) vectors.
+/// The Plateau problem's conditions: boundary (and unreferenced) vertices fixed where they are,
+/// the others free.
+pub(crate) fn boundary_fixed(mesh: &SurfaceMesh, pos: &Positions) -> Vec<Condition> {
+    mesh.vertices()
+        .map(|v| {
+            if mesh.is_boundary_vertex(v) || mesh.is_unreferenced(v) {
+                Condition::Fixed(pos[v])
+            } else {
+                Condition::Free
+            }
+        })
+        .collect()
+}
+
 pub(crate) fn tangent_basis(c: &Condition) -> (usize, [DVec3; 3]) {
     match *c {
         Condition::Free => (3, [DVec3::X, DVec3::Y, DVec3::Z]),
