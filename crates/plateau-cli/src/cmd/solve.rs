@@ -454,7 +454,7 @@ fn morse_index_of(
 }
 
 /// One line for stderr: the index and the lowest eigenvalues.
-pub(crate) fn index_summary(m: &minimal::MorseIndex) -> String {
+fn index_summary(m: &minimal::MorseIndex) -> String {
     let values: Vec<String> = m.lowest.iter().map(|v| format!("{v:.6e}")).collect();
     let constraint = if m.multiplier.is_some() {
         ", volume-preserving"

@@ -556,10 +556,13 @@ fn run_descent<'a>(
     // whenever the descent leaves the connectivity non-Delaunay, each time restarting from
     // steepest descent on the flipped connectivity.
     let mut stop = None;
+    let mut flips = settings.delaunay_flips;
     for round in 0..=MAX_DESCENT_FLIP_ROUNDS {
-        let flips = settings.delaunay_flips && round < MAX_DESCENT_FLIP_ROUNDS;
         if flips && !run.done() {
-            run.flip()?;
+            // A round asked for flips that changed nothing (an edge no flip can fix): go on
+            // without them rather than restart every few iterations.
+            let flipped = run.flip()?;
+            flips = round < MAX_DESCENT_FLIP_ROUNDS && (round == 0 || flipped > 0);
         }
         let mesh = run.mesh.clone();
         let mut manifold = Conditions {
