@@ -68,7 +68,7 @@ use glam::DMat3;
 
 use super::mean_curvature::{check_positions, vertex_normals};
 use super::newton::{area_hessian, AreaHessian};
-use super::pinkall_polthier::{boundary_fixed, free_gradient_norm};
+use super::pinkall_polthier::{admissible_translations, boundary_fixed, free_gradient_norm};
 use super::MinimalError;
 use crate::fem::p1_mass_lumped;
 use crate::geometry::symmetry::{mean_edge_length, Line, Plane};
@@ -511,37 +511,6 @@ pub fn morse_index(
         pivot_ratio,
         max_free_gradient,
     })
-}
-
-/// Unit translations t that every condition admits (an orthonormal basis of them): none once a
-/// referenced vertex is fixed; else the null space of
-/// $\sum_{\text{lines}}(I - dd^\top) + \sum_{\text{planes}} nn^\top$.
-fn admissible_translations(mesh: &SurfaceMesh, conditions: &[Condition]) -> Vec<geometry::DVec3> {
-    let mut g = DMat3::ZERO;
-    for v in mesh.vertices().filter(|v| !mesh.is_unreferenced(*v)) {
-        g += match conditions[v.idx()] {
-            Condition::Free => continue,
-            Condition::Fixed(_) => return Vec::new(),
-            Condition::OnLine { direction, .. } => {
-                let d = direction.normalize();
-                DMat3::IDENTITY - super::newton::outer(d, d)
-            }
-            Condition::InPlane { normal, .. } => {
-                let n = normal.normalize();
-                super::newton::outer(n, n)
-            }
-        };
-    }
-    let m = faer::Mat::<f64>::from_fn(3, 3, |i, j| g.col(j)[i]);
-    let Ok(eig) = m.self_adjoint_eigen(faer::Side::Lower) else {
-        return Vec::new();
-    };
-    let scale = (0..3).map(|i| eig.S()[i].abs()).fold(1.0, f64::max);
-    let u = eig.U();
-    (0..3)
-        .filter(|&i| eig.S()[i].abs() <= 1e-9 * scale)
-        .map(|i| geometry::DVec3::new(u[(0, i)], u[(1, i)], u[(2, i)]))
-        .collect()
 }
 
 /// A σ < λ_min of $H u = \lambda M u$ (M diagonal) within a few percent of the bracket width of

@@ -216,6 +216,26 @@ fn line_plane_system<'a>(conditions: impl Iterator<Item = &'a Condition>) -> (DM
         })
 }
 
+/// An orthonormal basis of the translations every condition admits: none with a fixed vertex;
+/// otherwise the null space of the matrix M of [`translation_direction`] (all of R³ for a
+/// surface with every vertex free).
+pub(crate) fn admissible_translations(mesh: &SurfaceMesh, conditions: &[Condition]) -> Vec<DVec3> {
+    if referenced(mesh, conditions).any(|c| matches!(c, Condition::Fixed(_))) {
+        return Vec::new();
+    }
+    let (m, _) = line_plane_system(referenced(mesh, conditions));
+    let dense = faer::Mat::<f64>::from_fn(3, 3, |i, j| m.col(j)[i]);
+    let Ok(eig) = dense.self_adjoint_eigen(faer::Side::Lower) else {
+        return Vec::new();
+    };
+    let scale = (0..3).map(|i| eig.S()[i].abs()).fold(1.0, f64::max);
+    let u = eig.U();
+    (0..3)
+        .filter(|&i| eig.S()[i].abs() <= 1e-9 * scale)
+        .map(|i| DVec3::new(u[(0, i)], u[(1, i)], u[(2, i)]))
+        .collect()
+}
+
 /// A unit direction t along which every condition is invariant under translation, if there is
 /// one ([`MinimalError::TranslationInvariant`]): none with a fixed vertex; otherwise a null vector
 /// of $M = \sum_{\text{lines}}(I - dd^\top) + \sum_{\text{planes}} nn^\top$ (d, n unit), since
