@@ -26,6 +26,7 @@ mod parametric;
 pub use matching::{
     match_boundary, match_loop, project_boundary, spread_loop, BoundaryAssignment, BoundaryVertex,
 };
+pub(crate) use parametric::constant_value;
 pub use parametric::{Axis, Parametric};
 
 /// An error building a curve or matching a mesh boundary to curves.

@@ -58,8 +58,8 @@ impl Expr {
         for name in flat.var_names() {
             if name == "t" {
                 slots.push(Slot::T);
-            } else if let Some((_, v)) = params.iter().rev().find(|(k, _)| k == name) {
-                slots.push(Slot::Const(*v));
+            } else if let Some(v) = param(params, name) {
+                slots.push(Slot::Const(v));
             } else {
                 return Err(CurveError::UnknownVariable {
                     axis,
@@ -96,6 +96,39 @@ impl Expr {
                 .collect()
         };
         self.flat.eval(&vals).unwrap_or(f64::NAN)
+    }
+}
+
+/// The value of the named constant `name` (the last of that name wins).
+fn param(params: &[(String, f64)], name: &str) -> Option<f64> {
+    params
+        .iter()
+        .rev()
+        .find(|(k, _)| k == name)
+        .map(|(_, v)| *v)
+}
+
+/// The value of a constant expression (no `t`) over the named `params`; the message of a parse
+/// error, an unknown name or a non-finite value otherwise.
+pub(crate) fn constant_value(source: &str, params: &[(String, f64)]) -> Result<f64, String> {
+    let flat = exmex::parse::<f64>(source)
+        .map_err(|e| format!("\"{source}\" is not an expression: {}", e.msg()))?;
+    let values = flat
+        .var_names()
+        .iter()
+        .map(|name| {
+            param(params, name).ok_or_else(|| {
+                format!(
+                    "\"{source}\" uses '{name}', which is not one of the curve's params (an \
+                         end of the range is a number or a constant expression: PI, TAU, E and \
+                         the params, not t)"
+                )
+            })
+        })
+        .collect::<Result<Vec<f64>, String>>()?;
+    match flat.eval(&values) {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("\"{source}\" does not evaluate to a finite number")),
     }
 }
 

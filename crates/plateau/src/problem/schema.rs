@@ -441,36 +441,6 @@ fn vec3(a: [f64; 3]) -> DVec3 {
 }
 
 /// A required curve key of the given kind.
-/// The value of a constant expression (no `t`) over the named `params`; the message of a parse
-/// error, an unknown name or a non-finite value otherwise.
-fn constant_value(source: &str, params: &[(String, f64)]) -> Result<f64, String> {
-    use exmex::Express;
-    let flat = exmex::parse::<f64>(source)
-        .map_err(|e| format!("\"{source}\" is not an expression: {}", e.msg()))?;
-    let values = flat
-        .var_names()
-        .iter()
-        .map(|name| {
-            params
-                .iter()
-                .rev()
-                .find(|(k, _)| k == name)
-                .map(|(_, v)| *v)
-                .ok_or_else(|| {
-                    format!(
-                        "\"{source}\" uses '{name}', which is not one of the curve's params (an \
-                         end of the range is a number or a constant expression: PI, TAU, E and \
-                         the params, not t)"
-                    )
-                })
-        })
-        .collect::<Result<Vec<f64>, String>>()?;
-    match flat.eval(&values) {
-        Ok(v) if v.is_finite() => Ok(v),
-        _ => Err(format!("\"{source}\" does not evaluate to a finite number")),
-    }
-}
-
 fn need<'a, T>(
     cx: &Ctx<'_>,
     base: &str,
@@ -773,7 +743,7 @@ fn curve(cx: &Ctx<'_>, base: &str, c: S<RawCurve>) -> Result<Curve, ProblemError
                 let v = need(cx, base, kind, &span, name, v)?;
                 match v.get_ref() {
                     Bound::Number(x) => Ok(*x),
-                    Bound::Expression(e) => constant_value(e, &params)
+                    Bound::Expression(e) => crate::curves::constant_value(e, &params)
                         .map_err(|message| cx.err(&format!("{base}.{name}"), v.span(), message)),
                 }
             };
