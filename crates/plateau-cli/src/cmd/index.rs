@@ -9,6 +9,7 @@ use anyhow::Context;
 use plateau::geometry::symmetry::{Line, Plane};
 use plateau::geometry::DVec3;
 use plateau::io;
+use plateau::linalg::Condition;
 use plateau::minimal::{morse_index, symmetry_conditions, IndexOptions, VolumeConstraint};
 
 use super::parse_numbers;
@@ -42,13 +43,14 @@ pub fn run(a: &IndexArgs) -> anyhow::Result<ExitCode> {
     };
     let conditions = (!planes.is_empty() || !lines.is_empty())
         .then(|| symmetry_conditions(&m.mesh, &m.positions, &planes, &lines, a.tolerance));
-    let on_each = |count: &dyn Fn(&plateau::linalg::Condition) -> bool| {
-        conditions
-            .as_ref()
-            .map_or(0, |c| c.iter().filter(|c| count(c)).count())
-    };
-    let in_planes = on_each(&|c| matches!(c, plateau::linalg::Condition::InPlane { .. }));
-    let on_lines = on_each(&|c| matches!(c, plateau::linalg::Condition::OnLine { .. }));
+    let (mut in_planes, mut on_lines) = (0, 0);
+    for c in conditions.iter().flatten() {
+        match c {
+            Condition::InPlane { .. } => in_planes += 1,
+            Condition::OnLine { .. } => on_lines += 1,
+            _ => {}
+        }
+    }
     if let (Some(_), 0, 0) = (&conditions, in_planes, on_lines) {
         anyhow::bail!(
             "no boundary vertex lies within {} mean edge lengths of the given planes and lines \
