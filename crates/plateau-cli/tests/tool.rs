@@ -597,6 +597,38 @@ fn a_volume_constrained_run_that_stays_indefinite_writes_its_surface_and_says_wh
 }
 
 #[test]
+fn a_volume_constrained_run_removes_flattened_stars_says_so_and_writes_them_as_isolated_points() {
+    // The 37 × 4 helicoid at volume 0.1, with flips: two interior vertices of valence three are
+    // pulled onto the line through their neighbours; each star becomes one triangle and the run
+    // converges (it went to the iteration limit before). The output keeps every vertex: the two
+    // are isolated points of the OBJ, which `plateau info` counts and `plateau index` leaves out.
+    let dir = tempfile::tempdir().unwrap();
+    let problem = helicoid_at_volume(dir.path(), 37, 0.1);
+    let src = std::fs::read_to_string(&problem).unwrap();
+    std::fs::write(&problem, src.replace("delaunay_flips = false", "")).unwrap();
+    let out_dir = dir.path().join("out");
+    let out = plateau(&["solve", s(&problem), "--out", s(&out_dir), "--index"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.contains("note: removed 2 interior vertex(es) of valence three"),
+        "{stderr}"
+    );
+    let r = report(&out_dir);
+    assert_eq!(r["converged"], true);
+    assert_eq!(r["removed_flat_vertices"], 2);
+    assert_eq!(r["vertices"], 190);
+    assert_eq!(r["faces"], 37 * 4 * 2 - 4);
+    assert!((r["volume"].as_f64().unwrap() - 0.1).abs() < 1e-12);
+    let mesh = out_dir.join("surface.obj");
+    let info = plateau(&["info", s(&mesh)]);
+    assert!(String::from_utf8_lossy(&info.stdout).contains("190 (2 unreferenced)"));
+    // The index of the run (its λ) varies the interior vertices that are left.
+    let index = &r["morse_index"];
+    assert_eq!(index["free_vertices"], 38 * 5 - 82 - 2, "{index}");
+}
+
+#[test]
 fn the_pinching_hint_of_a_volume_constrained_run_speaks_of_its_volume() {
     // The 41 × 4 helicoid at volume 0.2 without flips crawls on a collapsed triangle to the
     // iteration limit with its gradient grown: the hint may not send a CMC user to minimal surfaces and catenoids.

@@ -951,6 +951,52 @@ fn edge_flips_let_the_volume_constrained_helicoid_converge() {
 }
 
 #[test]
+fn flattened_stars_are_removed_and_the_volume_constrained_helicoid_converges() {
+    // The 37 × 4 helicoid at volume 0.1: Newton pulls two interior vertices of valence three
+    // (after flips) onto the line through their neighbours, a flat star no flip can change, and
+    // without the removal the run went to the iteration limit with a smallest angle of 7e-9°.
+    // Each such star becomes the triangle of its link; the vertex stays, on no triangle, fixed.
+    let (problem, cmc) = helicoid_at_volume(37, 0.1);
+    let settings = solver_settings(&problem);
+    let r = minimal::solve_cmc(&cmc, &settings).unwrap();
+    let res = &r.result;
+    assert!(res.converged, "{:?} {:e}", res.stop, res.gradient_ratio);
+    assert!(res.gradient_ratio <= problem.solver.tolerance);
+    assert_on_volume(&r, 0.1);
+    assert!(res.removed_vertices >= 1);
+    let mesh = &res.mesh;
+    assert_eq!(mesh.n_vertices(), cmc.minimal.mesh.n_vertices());
+    assert_eq!(
+        mesh.n_faces() + 2 * res.removed_vertices,
+        cmc.minimal.mesh.n_faces()
+    );
+    assert_eq!(mesh.n_unreferenced_vertices(), res.removed_vertices);
+    for v in mesh.vertices().filter(|&v| mesh.is_unreferenced(v)) {
+        assert!(!cmc.minimal.mesh.is_boundary_vertex(v));
+        assert_eq!(res.conditions[v.idx()], Condition::Fixed(res.positions[v]));
+    }
+    // The surface is still a disk (Euler characteristic 1 over the referenced vertices).
+    assert_eq!(mesh.euler_characteristic(), 1);
+    let angle = geometry::min_angle(mesh, &res.positions).unwrap();
+    assert!(
+        angle > 1f64.to_radians(),
+        "smallest angle {}°",
+        angle.to_degrees()
+    );
+    // At a critical point of A − λ V the area gradient is λ times the volume gradient at the
+    // free vertices.
+    let ga = geometry::area_gradient(mesh, &res.positions);
+    let gv = geometry::volume_gradient(mesh, &res.positions);
+    let mut worst: f64 = 0.0;
+    for v in mesh.vertices() {
+        if res.conditions[v.idx()] == Condition::Free {
+            worst = worst.max((ga[v] - r.multiplier * gv[v]).length());
+        }
+    }
+    assert!(worst <= 1e-9, "{worst:e}");
+}
+
+#[test]
 fn enneper_area_converges_to_the_smooth_disk_area_at_second_order() {
     // Enneper's surface over |w| < R has area π (R² + R⁴ + R⁶/3): the metric of the Enneper map
     // is (1 + |w|²)² |dw|², and ∫₀^R (1 + r²)² 2π r dr = π (R² + R⁴ + R⁶/3).

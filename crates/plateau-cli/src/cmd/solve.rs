@@ -626,6 +626,7 @@ fn report(
         "area_increases": r.area_increases.len(),
         "flips": r.flips,
         "opened_boundary_triangles": r.opened_triangles,
+        "removed_flat_vertices": r.removed_vertices,
         "levels": r.levels.iter().map(|l| json!({
             "level": l.level,
             "vertices": l.vertices,
@@ -650,6 +651,7 @@ fn report(
             "non_delaunay_edges": "interior edges whose two opposite angles sum to more than π + 1e-3 rad (a negative cotan weight, eq. 2.7): 0 on a Delaunay mesh",
             "separate_discs_area": "Σ_k |a_k| over the boundary loops, a_k = ½ Σ p × q the vector area of loop k: the least area of one disc per loop (equal for flat discs); an area at it means the surface pinched into such discs (the Goldschmidt solution)",
             "opened_boundary_triangles": "boundary triangles removed because their interior vertex had been pressed onto their boundary edge (angle there ≥ 175°); that vertex now lies on the boundary polygon, on the edge's chord under the edge's boundary condition (fixed between two fixed vertices)",
+            "removed_flat_vertices": "interior vertices of valence three (volume-constrained runs) whose triangles had stayed flattened onto a line (smallest angle below 0.1°) through four flip rounds, each star replaced by the triangle of its three neighbours; the vertex stays in the output meshes, on no triangle",
         },
         "outputs": {
             "surface": formats.iter().map(|f| format!("surface.{}", f.extension())).collect::<Vec<_>>(),
@@ -783,6 +785,14 @@ impl Logger {
                  the boundary edge; each such vertex now lies on the boundary polygon, on the \
                  edge's chord",
                 r.opened_triangles
+            );
+        }
+        if r.removed_vertices > 0 {
+            eprintln!(
+                "note: removed {} interior vertex(es) of valence three whose triangles had \
+                 flattened onto a line, each star replaced by the triangle of its three \
+                 neighbours; the vertices stay in the output, on no triangle",
+                r.removed_vertices
             );
         }
         // Resuming an indefinite system or a stalled Newton would end the same way.

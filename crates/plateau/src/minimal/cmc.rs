@@ -49,8 +49,17 @@
 //! 30–44 × 4–6, six volumes) opening them once the mesh is Delaunay made 214 converge against
 //! 212, but in 17 of the 18 runs it changed that converged either way it ended at a higher area
 //! (by 1e-4 to 7e-3: an opened apex is pinned onto the boundary chord), so it was not kept
-//! (`benches/results/2026-12-23-cmc-opening.md`). The runs that fail end on interior triangles
-//! flattened onto a segment, which no flip or opening removes.
+//! (`benches/results/2026-12-23-cmc-opening.md`).
+//!
+//! **Flattened stars.** Of the 22 of those 234 runs that did not converge, 20 ended on interior
+//! vertices of valence three pulled onto the line through their neighbours, a star that no flip
+//! changes ([`super::flat_stars`]). In a flip round, a star that has been flat (smallest angle
+//! below 0.1°) in [`FLAT_STAR_ROUNDS`] rounds in a row is replaced by the triangle of its link,
+//! and its vertex, now on no triangle, is fixed. Then 232 of the 234 converge (the other two end
+//! on a triangle collapsed against the boundary); of the 212 that converged before, 202 are
+//! unchanged and 10 end elsewhere (6 at a higher area, by 6e-3 in all, 4 at a lower one).
+//! Removing a star in the first round it is flat rescues the same 20 but changes 69 of the 212,
+//! 50 of them to a higher area (`benches/results/2026-12-24-flat-stars.md`).
 //!
 //! **Nonlinear conjugate gradients** ([`CmcMethod::Ncg`]): Polak–Ribière+, as in
 //! [`super::descent`], on the constraint manifold, the search direction built from r, which is
@@ -71,6 +80,7 @@ use super::descent::{
     area_change, descend, dot, project_admissible, Conditions, Descent, DescentEnd, Flips,
     Manifold, Sink,
 };
+use super::flat_stars::{flat_stars, remove_flat_stars, FlatStar};
 use super::newton::dof_pattern;
 use super::pinkall_polthier::{
     area_increase, check_degenerate, max_displacement, project, AreaIncrease, LevelRecord, Phase,
@@ -490,12 +500,14 @@ pub fn solve_cmc_using<'a>(
         history: Vec::new(),
         area_increases: Vec::new(),
     };
-    // The connectivity: the problem's, or after edge flips.
+    // The connectivity and conditions: the problem's, or after edge flips and removed stars.
     let mut current = mesh.clone();
-    let (mut flips, mut flip_rounds) = (0, 0);
+    let mut conditions = mp.conditions.clone();
+    let (mut flips, mut flip_rounds, mut removed) = (0, 0, 0);
+    let mut flat_star_rounds = FlatStarRounds::new(mesh.n_vertices());
     let stop = loop {
         let mut run = CmcRun {
-            level: volume_level(&current, &mp.conditions, problem, 0),
+            level: volume_level(&current, &conditions, problem, 0),
             settings,
             m: state.m,
             area: state.area,
@@ -510,7 +522,7 @@ pub fn solve_cmc_using<'a>(
         let end = match method {
             CmcMethod::Newton => newton_iterations(&mut run, may_flip)?,
             CmcMethod::Ncg => {
-                let mut level = volume_level(&current, &mp.conditions, problem, 1);
+                let mut level = volume_level(&current, &conditions, problem, 1);
                 match descend(
                     &current,
                     &mut level,
@@ -539,14 +551,20 @@ pub fn solve_cmc_using<'a>(
             break stop;
         }
         // Newton's system stayed indefinite, or Newton crawled, typically on a collapsing
-        // triangle: flip towards Delaunay as `solve_minimal` does, bring the flipped surface
-        // back to the volume, and go on.
+        // triangle: remove the flattened stars no flip can change, flip towards Delaunay as
+        // `solve_minimal` does, bring the surface back to the volume, and go on.
         flip_rounds += 1;
+        let persistent = flat_star_rounds.persistent(flat_stars(&current, &state.m, &conditions));
+        if !persistent.is_empty() {
+            (current, conditions) =
+                remove_flat_stars(&current, &state.m, &conditions, &persistent)?;
+            removed += persistent.len();
+        }
         let out = geometry::delaunay_flips(&current, &state.m, CMC_FLIP_TOLERANCE, usize::MAX)
             .map_err(|e| MinimalError::Flip(e.to_string()))?;
         flips += out.flips;
         current = out.mesh;
-        let level = volume_level(&current, &mp.conditions, problem, state.history.len());
+        let level = volume_level(&current, &conditions, problem, state.history.len());
         state.m = level.restore(state.m)?;
         state.area = geometry::total_area(&current, &state.m);
         state.gradient_norm = max_norm(&lagrangian_gradient(&level, &state.m).0);
@@ -560,11 +578,8 @@ pub fn solve_cmc_using<'a>(
         stop.unwrap_or(StopReason::MaxIterations)
     };
     let volume = cone_volume_about(&current, &state.m, problem.reference).0;
-    let multiplier = lagrangian_gradient(
-        &volume_level(&current, &mp.conditions, problem, 0),
-        &state.m,
-    )
-    .1;
+    let multiplier =
+        lagrangian_gradient(&volume_level(&current, &conditions, problem, 0), &state.m).1;
     let converged = matches!(stop, StopReason::Converged | StopReason::AlreadyConverged);
     let level = LevelRecord {
         level: 0,
@@ -594,9 +609,10 @@ pub fn solve_cmc_using<'a>(
             last_harmonic_map: None,
             positions: state.m,
             mesh: current,
-            conditions: mp.conditions.clone(),
+            conditions,
             flips,
             opened_triangles: 0,
+            removed_vertices: removed,
             levels: vec![level],
         },
         initial_volume,
@@ -911,7 +927,7 @@ fn newton_iterations(run: &mut CmcRun<'_>, may_flip: bool) -> Result<CmcNewtonEn
             if mu > CMC_MAX_DAMPING {
                 // Typically a triangle has collapsed: the run ends there, not converged, with
                 // its last surface (as `solve_minimal` ends a level).
-                return Ok(if flippable(may_flip, mesh, &run.m) {
+                return Ok(if reshapable(may_flip, mesh, &run.m, conditions) {
                     CmcNewtonEnd::NeedsFlip
                 } else {
                     CmcNewtonEnd::Done(Some(StopReason::Indefinite))
@@ -933,7 +949,7 @@ fn newton_iterations(run: &mut CmcRun<'_>, may_flip: bool) -> Result<CmcNewtonEn
         };
         run.accept_with(next, Phase::Newton, Some(mu))?;
         shortened = if t < 1.0 { shortened + 1 } else { 0 };
-        if shortened >= CMC_CRAWL_STEPS && flippable(may_flip, mesh, &run.m) {
+        if shortened >= CMC_CRAWL_STEPS && reshapable(may_flip, mesh, &run.m, conditions) {
             return Ok(CmcNewtonEnd::NeedsFlip);
         }
         mu = if t == 1.0 {
@@ -946,9 +962,47 @@ fn newton_iterations(run: &mut CmcRun<'_>, may_flip: bool) -> Result<CmcNewtonEn
     Ok(CmcNewtonEnd::Done(None))
 }
 
-/// Whether edge flips may and can change the connectivity.
-fn flippable(may_flip: bool, mesh: &SurfaceMesh, pos: &Positions) -> bool {
-    may_flip && !geometry::is_delaunay(mesh, pos, CMC_FLIP_TOLERANCE)
+/// Per vertex, the flip rounds in a row at which its star has been flat ([`flat_stars`]). A
+/// star is removed only once it has stayed flat through [`FLAT_STAR_ROUNDS`] rounds: a star that
+/// flattens on the way often opens again after flips, and removing it then gives up a vertex
+/// the surface needed (see the module documentation).
+struct FlatStarRounds(Vec<usize>);
+
+impl FlatStarRounds {
+    fn new(n: usize) -> Self {
+        FlatStarRounds(vec![0; n])
+    }
+
+    /// Counts the round's flat `stars`; those flat for [`FLAT_STAR_ROUNDS`] rounds in a row.
+    fn persistent(&mut self, stars: Vec<FlatStar>) -> Vec<FlatStar> {
+        let mut now = vec![0; self.0.len()];
+        for s in &stars {
+            now[s.vertex.idx()] = self.0[s.vertex.idx()] + 1;
+        }
+        self.0 = now;
+        stars
+            .into_iter()
+            .filter(|s| self.0[s.vertex.idx()] >= FLAT_STAR_ROUNDS)
+            .collect()
+    }
+}
+
+/// See [`FlatStarRounds`]. Measured on the 234 helicoids of `benches/cmc_helicoid_scan.sh`
+/// (`benches/results/2026-12-24-flat-stars.md`): after 1, 2, 3 and 4 rounds, 232, 232, 231 and
+/// 232 converge, and 69, 21, 14 and 10 of the 212 runs that converged without the removal end
+/// elsewhere; the 20 runs it rescues take up to 538, 748 and 849 iterations after 2, 3 and 4.
+const FLAT_STAR_ROUNDS: usize = 4;
+
+/// Whether edge flips, or the removal of flattened stars, may and can change the connectivity.
+fn reshapable(
+    may_flip: bool,
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+    conditions: &[Condition],
+) -> bool {
+    may_flip
+        && (!geometry::is_delaunay(mesh, pos, CMC_FLIP_TOLERANCE)
+            || !flat_stars(mesh, pos, conditions).is_empty())
 }
 
 /// Backtracking from the Newton displacement d: the first t = 1, ½, ¼, … whose trial point,
@@ -1000,6 +1054,25 @@ fn cmc_line_search(
 mod tests {
     use super::*;
     use crate::test_util::{grid, torus, Rng};
+
+    #[test]
+    fn a_star_is_removed_once_it_has_been_flat_in_enough_rounds_in_a_row() {
+        let star = |v: u32| FlatStar {
+            vertex: VertexId(v),
+            link: [VertexId(0); 3],
+            smallest_angle: 0.0,
+        };
+        let mut rounds = FlatStarRounds::new(4);
+        for _ in 1..FLAT_STAR_ROUNDS {
+            assert!(rounds.persistent(vec![star(1), star(2)]).is_empty());
+        }
+        // Vertex 2 opens for a round: its count starts again.
+        assert!(rounds.persistent(vec![star(1)]) == vec![star(1)]);
+        for _ in 1..FLAT_STAR_ROUNDS {
+            assert!(rounds.persistent(vec![star(2)]).is_empty());
+        }
+        assert!(rounds.persistent(vec![star(2)]) == vec![star(2)]);
+    }
 
     /// $B^\top(\nabla A - \lambda\nabla\operatorname{vol}_c)$ at `x`.
     fn restricted_lagrangian_gradient(

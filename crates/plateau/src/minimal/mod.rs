@@ -28,6 +28,7 @@ pub mod boundary_collapse;
 pub mod cmc;
 pub mod conjugate_surface;
 pub mod descent;
+pub mod flat_stars;
 pub mod index;
 pub mod mcf;
 pub mod mean_curvature;

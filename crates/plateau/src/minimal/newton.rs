@@ -1805,6 +1805,7 @@ fn continue_result(earlier: &mut MinimalResult, mut later: MinimalResult) -> Min
     later.initial_area = earlier.initial_area;
     later.flips += earlier.flips;
     later.opened_triangles += earlier.opened_triangles;
+    later.removed_vertices += earlier.removed_vertices;
     later.pinkall_polthier_seconds += earlier.pinkall_polthier_seconds;
     later.newton_seconds += earlier.newton_seconds;
     let mut increases = std::mem::take(&mut earlier.area_increases);

@@ -602,6 +602,10 @@ pub struct MinimalResult {
     /// boundary edge (all levels; see
     /// [`open_collapsed_triangles`](super::boundary_collapse::open_collapsed_triangles)).
     pub opened_triangles: usize,
+    /// Interior vertices of valence three removed with their flattened star (the constant mean
+    /// curvature solve; see [`remove_flat_stars`](super::flat_stars::remove_flat_stars)). They
+    /// stay in `mesh` and `positions`, on no triangle, and are fixed in `conditions`.
+    pub removed_vertices: usize,
     /// One summary per level of the coarse-to-fine schedule (one entry without refinement).
     pub levels: Vec<LevelRecord>,
 }
@@ -946,6 +950,7 @@ impl<'a> Run<'a> {
             conditions: self.problem.conditions.clone(),
             flips: self.flips,
             opened_triangles: 0,
+            removed_vertices: 0,
         }
     }
 }
