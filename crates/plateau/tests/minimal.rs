@@ -997,6 +997,53 @@ fn flattened_stars_are_removed_and_the_volume_constrained_helicoid_converges() {
 }
 
 #[test]
+fn an_indefinite_end_on_a_collapsed_boundary_triangle_opens_it_and_the_run_converges() {
+    // The 42 × 5 helicoid at volume 0.15: Newton presses interior vertices onto fixed boundary
+    // edges until no damping makes its system definite, where the run used to end. Opened there
+    // (and only there: a run that converges keeps its triangles), it converges.
+    let (problem, s) = helicoid_example_on_grid(42, 5);
+    let cmc = minimal::CmcProblem::new(minimal_problem(&s), 0.15, DVec3::ZERO).unwrap();
+    let settings = solver_settings(&problem);
+    let r = minimal::solve_cmc(&cmc, &settings).unwrap();
+    let res = &r.result;
+    assert!(res.converged, "{:?} {:e}", res.stop, res.gradient_ratio);
+    assert_on_volume(&r, 0.15);
+    assert!(res.opened_triangles >= 1);
+    assert_eq!(
+        res.mesh.n_faces() + res.opened_triangles + 2 * res.removed_vertices,
+        cmc.minimal.mesh.n_faces()
+    );
+    // Each opened apex is a fixed vertex on the chord between its neighbours on the boundary.
+    let mut apexes = 0;
+    for lp in res.mesh.boundary_loops() {
+        let vs = lp.vertices(&res.mesh);
+        for (i, &v) in vs.iter().enumerate() {
+            if cmc.minimal.mesh.is_boundary_vertex(v) {
+                continue;
+            }
+            apexes += 1;
+            let a = res.positions[vs[(i + vs.len() - 1) % vs.len()]];
+            let b = res.positions[vs[(i + 1) % vs.len()]];
+            let x = res.positions[v];
+            let t = (x - a).dot(b - a) / (b - a).length_squared();
+            assert!(t > 0.0 && t < 1.0, "apex {v:?} at t = {t}");
+            assert!(
+                (a + t * (b - a) - x).length() < 1e-12,
+                "apex {v:?} off its chord"
+            );
+            assert_eq!(res.conditions[v.idx()], Condition::Fixed(x));
+        }
+    }
+    assert_eq!(apexes, res.opened_triangles);
+    let angle = geometry::min_angle(&res.mesh, &res.positions).unwrap();
+    assert!(
+        angle > 1f64.to_radians(),
+        "smallest angle {}°",
+        angle.to_degrees()
+    );
+}
+
+#[test]
 fn enneper_area_converges_to_the_smooth_disk_area_at_second_order() {
     // Enneper's surface over |w| < R has area π (R² + R⁴ + R⁶/3): the metric of the Enneper map
     // is (1 + |w|²)² |dw|², and ∫₀^R (1 + r²)² 2π r dr = π (R² + R⁴ + R⁶/3).

@@ -120,10 +120,27 @@ pub fn open_collapsed_triangles(
     if opened.is_empty() {
         return Ok(None);
     }
+    Ok(Some((
+        open_triangles(mesh, pos, conditions, &opened)?,
+        opened,
+    )))
+}
+
+/// The problem with the triangles `opened` (some of [`collapsed_triangles`]) opened, as
+/// [`open_collapsed_triangles`] opens them.
+///
+/// # Errors
+/// As [`open_collapsed_triangles`].
+pub fn open_triangles(
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+    conditions: &[Condition],
+    opened: &[OpenedTriangle],
+) -> Result<MinimalProblem, MinimalError> {
     let removed: std::collections::HashSet<FaceId> = opened.iter().map(|o| o.face).collect();
     let mut positions = pos.clone();
     let mut conds = conditions.to_vec();
-    for o in &opened {
+    for o in opened {
         let [a, b] = o.edge.map(|v| pos[v]);
         let d = b - a;
         let t = ((pos[o.apex] - a).dot(d) / d.length_squared()).clamp(0.0, 1.0);
@@ -143,10 +160,7 @@ pub fn open_collapsed_triangles(
         .collect();
     let opened_mesh = SurfaceMesh::from_triangles(mesh.n_vertices(), &triangles)
         .map_err(|e| MinimalError::Flip(format!("opening a collapsed boundary triangle: {e}")))?;
-    Ok(Some((
-        MinimalProblem::new(opened_mesh, positions, conds)?,
-        opened,
-    )))
+    MinimalProblem::new(opened_mesh, positions, conds)
 }
 
 /// The conditions on `mesh`, a connectivity the solver reached from `problem_mesh` (same

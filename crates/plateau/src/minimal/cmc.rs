@@ -44,22 +44,26 @@
 //! volume, and Newton goes on (at most 100 times). Without them the 39 × 4
 //! helicoid example at volume 0.05 collapses a triangle against its boundary and stops with an
 //! indefinite system; with them it converges, as do 18 of 21 such variants (grids 36–42 × 4,
-//! volumes 0.05, 0.1, 0.2), against none without. Collapsed boundary triangles are not opened
-//! here, unlike in [`solve_minimal`](super::solve_minimal): on 234 such variants (grids
-//! 30–44 × 4–6, six volumes) opening them once the mesh is Delaunay made 214 converge against
-//! 212, but in 17 of the 18 runs it changed that converged either way it ended at a higher area
-//! (by 1e-4 to 7e-3: an opened apex is pinned onto the boundary chord), so it was not kept
-//! (`benches/results/2026-12-23-cmc-opening.md`).
+//! volumes 0.05, 0.1, 0.2), against none without.
 //!
-//! **Flattened stars.** Of the 22 of those 234 runs that did not converge, 20 ended on interior
-//! vertices of valence three pulled onto the line through their neighbours, a star that no flip
-//! changes ([`super::flat_stars`]). In a flip round, a star that has been flat (smallest angle
-//! below 0.1°) in [`FLAT_STAR_ROUNDS`] rounds in a row is replaced by the triangle of its link,
-//! and its vertex, now on no triangle, is fixed. Then 232 of the 234 converge (the other two end
-//! on a triangle collapsed against the boundary); of the 212 that converged before, 202 are
-//! unchanged and 10 end elsewhere (6 at a higher area, by 6e-3 in all, 4 at a lower one).
-//! Removing a star in the first round it is flat rescues the same 20 but changes 69 of the 212,
-//! 50 of them to a higher area (`benches/results/2026-12-24-flat-stars.md`).
+//! **Flattened stars.** On 234 such variants (grids 30–44 × 4–6, six volumes; 212 converged with
+//! flips alone), 20 of the 22 failures ended on interior vertices of valence three pulled onto
+//! the line through their neighbours, a star that no flip changes ([`super::flat_stars`]). In a
+//! flip round, a star that has been flat (smallest angle below 0.1°) in [`FLAT_STAR_ROUNDS`]
+//! rounds in a row is replaced by the triangle of its link, and its vertex, now on no triangle,
+//! is fixed. Then 232 of the 234 converge; of the 212 that converged before, 202 are unchanged
+//! and 10 end elsewhere (6 at a higher area, by 6e-3 in all, 4 at a lower one). Removing a star
+//! in the first round it is flat rescues the same 20 but changes 69 of the 212, 50 of them to a
+//! higher area (`benches/results/2026-12-24-flat-stars.md`).
+//!
+//! **Collapsed boundary triangles** (an interior vertex pressed onto a boundary edge, as
+//! [`solve_minimal`](super::solve_minimal) opens them) are opened only where Newton's system
+//! stays indefinite at every damping and the run would end: the two runs left then converge
+//! (42 × 5 and 44 × 5 at volume 0.15, at the area of their collapsed end), and no other run
+//! changes. Opening them in every flip round once the mesh is Delaunay, or once they have stayed
+//! collapsed for 4, 10 or 25 rounds, changed 18, 20, 14 and 14 runs that converged without it,
+//! most to a higher area (an opened apex is pinned onto the boundary chord:
+//! `benches/results/2026-12-23-cmc-opening.md`, `2026-12-24-flat-stars.md`).
 //!
 //! **Nonlinear conjugate gradients** ([`CmcMethod::Ncg`]): Polak–Ribière+, as in
 //! [`super::descent`], on the constraint manifold, the search direction built from r, which is
@@ -76,11 +80,12 @@
 //! $2A = \sum_v\langle x_v, \nabla_v A\rangle = \lambda\sum_v\langle x_v, \nabla_v V\rangle = 3\lambda V$,
 //! i.e. $\lambda = 2A/(3V)$.
 
+use super::boundary_collapse::{collapsed_triangles, open_triangles};
 use super::descent::{
     area_change, descend, dot, project_admissible, Conditions, Descent, DescentEnd, Flips,
     Manifold, Sink,
 };
-use super::flat_stars::{flat_stars, remove_flat_stars, FlatStar};
+use super::flat_stars::{flat_stars, remove_flat_stars};
 use super::newton::dof_pattern;
 use super::pinkall_polthier::{
     area_increase, check_degenerate, max_displacement, project, AreaIncrease, LevelRecord, Phase,
@@ -504,7 +509,8 @@ pub fn solve_cmc_using<'a>(
     let mut current = mesh.clone();
     let mut conditions = mp.conditions.clone();
     let (mut flips, mut flip_rounds, mut removed) = (0, 0, 0);
-    let mut flat_star_rounds = FlatStarRounds::new(mesh.n_vertices());
+    let (mut opened, mut opening_rounds) = (0, 0);
+    let mut star_rounds = RoundsInARow::new(mesh.n_vertices());
     let stop = loop {
         let mut run = CmcRun {
             level: volume_level(&current, &conditions, problem, 0),
@@ -547,18 +553,35 @@ pub fn solve_cmc_using<'a>(
             history: run.history,
             area_increases: run.area_increases,
         };
+        let mut opening = false;
         if let CmcNewtonEnd::Done(stop) = end {
-            break stop;
+            // An indefinite end on a boundary triangle collapsed onto its boundary edge: open
+            // it (the run would end here otherwise) and go on.
+            opening = stop == Some(StopReason::Indefinite)
+                && settings.delaunay_flips
+                && opening_rounds < CMC_OPENING_ROUNDS
+                && !collapsed_triangles(&current, &state.m, &conditions).is_empty();
+            if !opening {
+                break stop;
+            }
+        }
+        if opening {
+            opening_rounds += 1;
+            let collapsed = collapsed_triangles(&current, &state.m, &conditions);
+            let p = open_triangles(&current, &state.m, &conditions, &collapsed)?;
+            (current, state.m, conditions) = (p.mesh, p.initial, p.conditions);
+            opened += collapsed.len();
+        } else {
+            flip_rounds += 1;
         }
         // Newton's system stayed indefinite, or Newton crawled, typically on a collapsing
         // triangle: remove the flattened stars no flip can change, flip towards Delaunay as
         // `solve_minimal` does, bring the surface back to the volume, and go on.
-        flip_rounds += 1;
-        let persistent = flat_star_rounds.persistent(flat_stars(&current, &state.m, &conditions));
-        if !persistent.is_empty() {
-            (current, conditions) =
-                remove_flat_stars(&current, &state.m, &conditions, &persistent)?;
-            removed += persistent.len();
+        let stars = flat_stars(&current, &state.m, &conditions);
+        let stars = star_rounds.persistent(stars, |s| s.vertex);
+        if !stars.is_empty() {
+            (current, conditions) = remove_flat_stars(&current, &state.m, &conditions, &stars)?;
+            removed += stars.len();
         }
         let out = geometry::delaunay_flips(&current, &state.m, CMC_FLIP_TOLERANCE, usize::MAX)
             .map_err(|e| MinimalError::Flip(e.to_string()))?;
@@ -611,7 +634,7 @@ pub fn solve_cmc_using<'a>(
             mesh: current,
             conditions,
             flips,
-            opened_triangles: 0,
+            opened_triangles: opened,
             removed_vertices: removed,
             levels: vec![level],
         },
@@ -656,6 +679,8 @@ pub enum CmcMethod {
 const CMC_MIN_DAMPING: f64 = 1e-10;
 /// Largest damping tried before the Newton system is declared indefinite.
 const CMC_MAX_DAMPING: f64 = 1e8;
+/// Openings of collapsed boundary triangles after an indefinite end, at most.
+const CMC_OPENING_ROUNDS: usize = 3;
 /// Rounds of edge flips after an indefinite or crawling Newton (the bound of `solve_minimal`'s
 /// flip rounds); after them Newton goes on without.
 const CMC_FLIP_ROUNDS: usize = 100;
@@ -964,25 +989,26 @@ fn newton_iterations(run: &mut CmcRun<'_>, may_flip: bool) -> Result<CmcNewtonEn
 
 /// Per vertex, the flip rounds in a row at which its star has been flat ([`flat_stars`]). A
 /// star is removed only once it has stayed flat through [`FLAT_STAR_ROUNDS`] rounds: a star that
-/// flattens on the way often opens again after flips, and removing it then gives up a vertex
-/// the surface needed (see the module documentation).
-struct FlatStarRounds(Vec<usize>);
+/// flattens on the way often opens again after flips, and removing it then gives up a vertex the
+/// surface needed (see the module documentation).
+struct RoundsInARow(Vec<usize>);
 
-impl FlatStarRounds {
+impl RoundsInARow {
     fn new(n: usize) -> Self {
-        FlatStarRounds(vec![0; n])
+        RoundsInARow(vec![0; n])
     }
 
-    /// Counts the round's flat `stars`; those flat for [`FLAT_STAR_ROUNDS`] rounds in a row.
-    fn persistent(&mut self, stars: Vec<FlatStar>) -> Vec<FlatStar> {
+    /// Counts the round's `found` (each at the vertex `at` gives); those found for
+    /// [`FLAT_STAR_ROUNDS`] rounds in a row.
+    fn persistent<T>(&mut self, found: Vec<T>, at: impl Fn(&T) -> VertexId) -> Vec<T> {
         let mut now = vec![0; self.0.len()];
-        for s in &stars {
-            now[s.vertex.idx()] = self.0[s.vertex.idx()] + 1;
+        for t in &found {
+            now[at(t).idx()] = self.0[at(t).idx()] + 1;
         }
         self.0 = now;
-        stars
+        found
             .into_iter()
-            .filter(|s| self.0[s.vertex.idx()] >= FLAT_STAR_ROUNDS)
+            .filter(|t| self.0[at(t).idx()] >= FLAT_STAR_ROUNDS)
             .collect()
     }
 }
@@ -993,7 +1019,7 @@ impl FlatStarRounds {
 /// elsewhere; the 20 runs it rescues take up to 538, 748 and 849 iterations after 2, 3 and 4.
 const FLAT_STAR_ROUNDS: usize = 4;
 
-/// Whether edge flips, or the removal of flattened stars, may and can change the connectivity.
+/// Whether edge flips or the removal of flattened stars may and can change the connectivity.
 fn reshapable(
     may_flip: bool,
     mesh: &SurfaceMesh,
@@ -1053,6 +1079,7 @@ fn cmc_line_search(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::minimal::flat_stars::FlatStar;
     use crate::test_util::{grid, torus, Rng};
 
     #[test]
@@ -1062,16 +1089,17 @@ mod tests {
             link: [VertexId(0); 3],
             smallest_angle: 0.0,
         };
-        let mut rounds = FlatStarRounds::new(4);
+        let mut rounds = RoundsInARow::new(4);
+        let at = |s: &FlatStar| s.vertex;
         for _ in 1..FLAT_STAR_ROUNDS {
-            assert!(rounds.persistent(vec![star(1), star(2)]).is_empty());
+            assert!(rounds.persistent(vec![star(1), star(2)], at).is_empty());
         }
         // Vertex 2 opens for a round: its count starts again.
-        assert!(rounds.persistent(vec![star(1)]) == vec![star(1)]);
+        assert!(rounds.persistent(vec![star(1)], at) == vec![star(1)]);
         for _ in 1..FLAT_STAR_ROUNDS {
-            assert!(rounds.persistent(vec![star(2)]).is_empty());
+            assert!(rounds.persistent(vec![star(2)], at).is_empty());
         }
-        assert!(rounds.persistent(vec![star(2)]) == vec![star(2)]);
+        assert!(rounds.persistent(vec![star(2)], at) == vec![star(2)]);
     }
 
     /// $B^\top(\nabla A - \lambda\nabla\operatorname{vol}_c)$ at `x`.
