@@ -5,7 +5,7 @@
 
 use plateau::geometry::{self, DVec3, Positions};
 use plateau::linalg::{Condition, DirichletOptions, DirichletSolver};
-use plateau::mesh::VertexId;
+use plateau::mesh::{SurfaceMesh, VertexId};
 use plateau::minimal::{
     self, pinkall_polthier, solve_minimal, MinimalError, MinimalProblem, MinimalSettings, Phase,
     PinkallPolthier, StopReason,
@@ -677,6 +677,35 @@ fn converged_surfaces_have_no_sliver_on_a_non_delaunay_connectivity() {
     assert!(r.area_increases.is_empty(), "{:?}", r.area_increases);
 }
 
+/// The boundary vertices of `r.mesh` that were interior in `problem_mesh`, asserting that each
+/// such opened apex is fixed on the chord between its neighbours on the boundary loop (so the
+/// boundary polygon is the problem's, as a point set).
+fn opened_apexes_on_their_chords(problem_mesh: &SurfaceMesh, r: &minimal::MinimalResult) -> usize {
+    let mut apexes = 0;
+    for lp in r.mesh.boundary_loops() {
+        let vs = lp.vertices(&r.mesh);
+        for (i, &v) in vs.iter().enumerate() {
+            if problem_mesh.is_boundary_vertex(v) {
+                continue;
+            }
+            apexes += 1;
+            let (a, b) = (
+                r.positions[vs[(i + vs.len() - 1) % vs.len()]],
+                r.positions[vs[(i + 1) % vs.len()]],
+            );
+            let x = r.positions[v];
+            let t = (x - a).dot(b - a) / (b - a).length_squared();
+            assert!(t > 0.0 && t < 1.0, "apex {v:?} at t = {t}");
+            assert!(
+                (a + t * (b - a) - x).length() < 1e-14,
+                "apex {v:?} off its chord"
+            );
+            assert_eq!(r.conditions[v.idx()], Condition::Fixed(x));
+        }
+    }
+    apexes
+}
+
 #[test]
 fn a_triangle_collapsed_onto_the_boundary_is_opened_and_the_solve_converges() {
     // The helicoid example on a 39 × 4 grid: minimising area presses interior vertices onto
@@ -701,31 +730,10 @@ fn a_triangle_collapsed_onto_the_boundary_is_opened_and_the_solve_converges() {
     let gn = minimal::free_gradient_norm(&r.conditions, &g);
     assert!((gn - r.final_gradient_norm).abs() <= 1e-12 * gn.max(1e-300));
     assert!((r.final_gradient_norm / r.initial_gradient_norm - r.gradient_ratio).abs() < 1e-20);
-    // Each opened apex is a fixed boundary vertex on the chord between its neighbours on the
-    // boundary loop: the boundary polygon is the problem's, as a point set.
-    let mut apexes = 0;
-    for lp in r.mesh.boundary_loops() {
-        let vs = lp.vertices(&r.mesh);
-        for (i, &v) in vs.iter().enumerate() {
-            if p.mesh.is_boundary_vertex(v) {
-                continue;
-            }
-            apexes += 1;
-            let (a, b) = (
-                r.positions[vs[(i + vs.len() - 1) % vs.len()]],
-                r.positions[vs[(i + 1) % vs.len()]],
-            );
-            let x = r.positions[v];
-            let t = (x - a).dot(b - a) / (b - a).length_squared();
-            assert!(t > 0.0 && t < 1.0, "apex {v:?} at t = {t}");
-            assert!(
-                (a + t * (b - a) - x).length() < 1e-14,
-                "apex {v:?} off its chord"
-            );
-            assert_eq!(r.conditions[v.idx()], Condition::Fixed(x));
-        }
-    }
-    assert_eq!(apexes, r.opened_triangles);
+    assert_eq!(
+        opened_apexes_on_their_chords(&p.mesh, &r),
+        r.opened_triangles
+    );
     let angle = geometry::min_angle(&r.mesh, &r.positions)
         .unwrap()
         .to_degrees();
@@ -1013,28 +1021,10 @@ fn an_indefinite_end_on_a_collapsed_boundary_triangle_opens_it_and_the_run_conve
         res.mesh.n_faces() + res.opened_triangles + 2 * res.removed_vertices,
         cmc.minimal.mesh.n_faces()
     );
-    // Each opened apex is a fixed vertex on the chord between its neighbours on the boundary.
-    let mut apexes = 0;
-    for lp in res.mesh.boundary_loops() {
-        let vs = lp.vertices(&res.mesh);
-        for (i, &v) in vs.iter().enumerate() {
-            if cmc.minimal.mesh.is_boundary_vertex(v) {
-                continue;
-            }
-            apexes += 1;
-            let a = res.positions[vs[(i + vs.len() - 1) % vs.len()]];
-            let b = res.positions[vs[(i + 1) % vs.len()]];
-            let x = res.positions[v];
-            let t = (x - a).dot(b - a) / (b - a).length_squared();
-            assert!(t > 0.0 && t < 1.0, "apex {v:?} at t = {t}");
-            assert!(
-                (a + t * (b - a) - x).length() < 1e-12,
-                "apex {v:?} off its chord"
-            );
-            assert_eq!(res.conditions[v.idx()], Condition::Fixed(x));
-        }
-    }
-    assert_eq!(apexes, res.opened_triangles);
+    assert_eq!(
+        opened_apexes_on_their_chords(&cmc.minimal.mesh, res),
+        res.opened_triangles
+    );
     let angle = geometry::min_angle(&res.mesh, &res.positions).unwrap();
     assert!(
         angle > 1f64.to_radians(),
