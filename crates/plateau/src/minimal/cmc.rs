@@ -49,9 +49,9 @@
 //! **Flattened stars.** On 234 such variants (grids 30–44 × 4–6, six volumes; 212 converged with
 //! flips alone), 20 of the 22 failures ended on interior vertices of valence three pulled onto
 //! the line through their neighbours, a star that no flip changes ([`super::flat_stars`]). In a
-//! flip round, a star that has been flat (smallest angle below 0.1°) in [`FLAT_STAR_ROUNDS`]
-//! rounds in a row is replaced by the triangle of its link, and its vertex, now on no triangle,
-//! is fixed. Then 232 of the 234 converge; of the 212 that converged before, 202 are unchanged
+//! flip round, a star that has been flat (smallest angle below 0.1°) in four flip rounds in a
+//! row is replaced by the triangle of its link, and its vertex, now on no triangle, is fixed.
+//! Then 232 of the 234 converge; of the 212 that converged before, 202 are unchanged
 //! and 10 end elsewhere (6 at a higher area, by 6e-3 in all, 4 at a lower one). Removing a star
 //! in the first round it is flat rescues the same 20 but changes 69 of the 212, 50 of them to a
 //! higher area (`benches/results/2026-12-24-flat-stars.md`).
@@ -67,7 +67,13 @@
 //!
 //! **Nonlinear conjugate gradients** ([`CmcMethod::Ncg`]): Polak–Ribière+, as in
 //! [`super::descent`], on the constraint manifold, the search direction built from r, which is
-//! tangent to the level set of the volume.
+//! tangent to the level set of the volume. It hands back for flips when a line search fails,
+//! and when a check every 10 iterations finds a triangle angle below 0.1° (its line searches
+//! need not fail on a collapsing triangle): on 54 of the scan's helicoids (nt 36–44, ns 4–5,
+//! V 0.05, 0.1, 0.2) none had converged in 1000 iterations and 45 ended with a triangle below
+//! 0.01°; now 10 converge and the others end at the limit with healthy triangles (smallest
+//! angles above 2.7° in 42 of 44) and areas near Newton's
+//! (`benches/results/2026-12-24-flat-stars.md`).
 //!
 //! **The multiplier is the mean curvature.** At a critical point $\nabla A = \lambda\nabla V$ at
 //! the free vertices (Lagrange). For a round sphere of radius R, $\delta A = (2/R)\,\delta V$, so

@@ -221,8 +221,12 @@ pub(crate) enum DescentEnd {
 pub(crate) enum Flips {
     /// Never.
     Never,
-    /// When a line search fails on it (the volume-constrained descent, whose Newton iteration
-    /// also flips only when stuck, so that both reach the same surface).
+    /// When a line search fails on it, and when a check every [`FLIP_CHECK_EVERY`] iterations
+    /// finds a triangle angle below [`COLLAPSED_ANGLE`] (the volume-constrained descent, whose
+    /// Newton iteration also flips only when stuck, so that both reach the same surface; a
+    /// triangle that far gone is collapsing, and the line searches need not fail on it: on the
+    /// 37 × 4 helicoid at volume 0.1 they went on with a star flattened to 6e-9° until the
+    /// iteration limit).
     WhenStuck,
     /// Also when a check every [`FLIP_CHECK_EVERY`] iterations finds a triangle angle below
     /// [`SLIVER_ANGLE`] (the area descents: a triangle is collapsing, which a flip may stop;
@@ -233,6 +237,10 @@ pub(crate) enum Flips {
 /// A triangle angle below this counts as collapsing for [`Flips::Periodically`] (5°, as
 /// `solve_minimal`'s check after convergence).
 const SLIVER_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// A triangle angle below this counts as collapsed for [`Flips::WhenStuck`] (0.1°, the angle of
+/// a flattened star in [`super::flat_stars`]).
+const COLLAPSED_ANGLE: f64 = super::flat_stars::FLAT_STAR_ANGLE;
 
 /// Iterations between the Delaunay checks of a descent with flips. A check is one pass over
 /// the edges, cheap beside the line searches' area and gradient evaluations.
@@ -312,12 +320,15 @@ pub(crate) fn descend(
         sink.accept(trial.y.clone(), phase)?;
         x = trial.y;
         iterations += 1;
-        if flips == Flips::Periodically
-            && iterations % FLIP_CHECK_EVERY == 0
-            && !sink.done()
-            && geometry::min_angle(mesh, &x).is_some_and(|a| a < SLIVER_ANGLE)
-            && needs_flip(&x)
-        {
+        let collapsing = match flips {
+            Flips::Never => None,
+            Flips::WhenStuck => Some(COLLAPSED_ANGLE),
+            Flips::Periodically => Some(SLIVER_ANGLE),
+        };
+        let check = collapsing.filter(|_| iterations % FLIP_CHECK_EVERY == 0 && !sink.done());
+        if check.is_some_and(|below| {
+            geometry::min_angle(mesh, &x).is_some_and(|a| a < below) && needs_flip(&x)
+        }) {
             return Ok(DescentEnd::NeedsFlip);
         }
         let g_new = match trial.grad {
