@@ -91,7 +91,7 @@ use super::descent::{
     area_change, descend, dot, project_admissible, Conditions, Descent, DescentEnd, Flips,
     Manifold, Sink,
 };
-use super::flat_stars::{flat_stars, remove_flat_stars};
+use super::flat_stars::{flat_stars, remove_flat_stars, FlatStar};
 use super::newton::dof_pattern;
 use super::pinkall_polthier::{
     area_increase, check_degenerate, max_displacement, project, AreaIncrease, LevelRecord, Phase,
@@ -516,7 +516,7 @@ pub fn solve_cmc_using<'a>(
     let mut conditions = mp.conditions.clone();
     let (mut flips, mut flip_rounds, mut removed) = (0, 0, 0);
     let (mut opened, mut opening_rounds) = (0, 0);
-    let mut star_rounds = RoundsInARow::new(mesh.n_vertices());
+    let mut star_rounds = FlatStarRounds::new(mesh.n_vertices());
     let stop = loop {
         let mut run = CmcRun {
             level: volume_level(&current, &conditions, problem, 0),
@@ -559,21 +559,21 @@ pub fn solve_cmc_using<'a>(
             history: run.history,
             area_increases: run.area_increases,
         };
-        let mut opening = false;
         if let CmcNewtonEnd::Done(stop) = end {
-            // An indefinite end on a boundary triangle collapsed onto its boundary edge: open
-            // it (the run would end here otherwise) and go on.
-            opening = stop == Some(StopReason::Indefinite)
+            // An indefinite end on boundary triangles collapsed onto their boundary edge: open
+            // them (the run would end here otherwise) and go on.
+            let openable = stop == Some(StopReason::Indefinite)
                 && settings.delaunay_flips
-                && opening_rounds < CMC_OPENING_ROUNDS
-                && !collapsed_triangles(&current, &state.m, &conditions).is_empty();
-            if !opening {
+                && opening_rounds < CMC_OPENING_ROUNDS;
+            let collapsed = if openable {
+                collapsed_triangles(&current, &state.m, &conditions)
+            } else {
+                Vec::new()
+            };
+            if collapsed.is_empty() {
                 break stop;
             }
-        }
-        if opening {
             opening_rounds += 1;
-            let collapsed = collapsed_triangles(&current, &state.m, &conditions);
             let p = open_triangles(&current, &state.m, &conditions, &collapsed)?;
             (current, state.m, conditions) = (p.mesh, p.initial, p.conditions);
             opened += collapsed.len();
@@ -584,7 +584,7 @@ pub fn solve_cmc_using<'a>(
         // triangle: remove the flattened stars no flip can change, flip towards Delaunay as
         // `solve_minimal` does, bring the surface back to the volume, and go on.
         let stars = flat_stars(&current, &state.m, &conditions);
-        let stars = star_rounds.persistent(stars, |s| s.vertex);
+        let stars = star_rounds.persistent(stars);
         if !stars.is_empty() {
             (current, conditions) = remove_flat_stars(&current, &state.m, &conditions, &stars)?;
             removed += stars.len();
@@ -997,24 +997,23 @@ fn newton_iterations(run: &mut CmcRun<'_>, may_flip: bool) -> Result<CmcNewtonEn
 /// star is removed only once it has stayed flat through [`FLAT_STAR_ROUNDS`] rounds: a star that
 /// flattens on the way often opens again after flips, and removing it then gives up a vertex the
 /// surface needed (see the module documentation).
-struct RoundsInARow(Vec<usize>);
+struct FlatStarRounds(Vec<usize>);
 
-impl RoundsInARow {
+impl FlatStarRounds {
     fn new(n: usize) -> Self {
-        RoundsInARow(vec![0; n])
+        FlatStarRounds(vec![0; n])
     }
 
-    /// Counts the round's `found` (each at the vertex `at` gives); those found for
-    /// [`FLAT_STAR_ROUNDS`] rounds in a row.
-    fn persistent<T>(&mut self, found: Vec<T>, at: impl Fn(&T) -> VertexId) -> Vec<T> {
+    /// Counts the round's flat `stars`; those flat for [`FLAT_STAR_ROUNDS`] rounds in a row.
+    fn persistent(&mut self, stars: Vec<FlatStar>) -> Vec<FlatStar> {
         let mut now = vec![0; self.0.len()];
-        for t in &found {
-            now[at(t).idx()] = self.0[at(t).idx()] + 1;
+        for s in &stars {
+            now[s.vertex.idx()] = self.0[s.vertex.idx()] + 1;
         }
         self.0 = now;
-        found
+        stars
             .into_iter()
-            .filter(|t| self.0[at(t).idx()] >= FLAT_STAR_ROUNDS)
+            .filter(|s| self.0[s.vertex.idx()] >= FLAT_STAR_ROUNDS)
             .collect()
     }
 }
@@ -1085,7 +1084,6 @@ fn cmc_line_search(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::minimal::flat_stars::FlatStar;
     use crate::test_util::{grid, torus, Rng};
 
     #[test]
@@ -1095,17 +1093,16 @@ mod tests {
             link: [VertexId(0); 3],
             smallest_angle: 0.0,
         };
-        let mut rounds = RoundsInARow::new(4);
-        let at = |s: &FlatStar| s.vertex;
+        let mut rounds = FlatStarRounds::new(4);
         for _ in 1..FLAT_STAR_ROUNDS {
-            assert!(rounds.persistent(vec![star(1), star(2)], at).is_empty());
+            assert!(rounds.persistent(vec![star(1), star(2)]).is_empty());
         }
         // Vertex 2 opens for a round: its count starts again.
-        assert!(rounds.persistent(vec![star(1)], at) == vec![star(1)]);
+        assert!(rounds.persistent(vec![star(1)]) == vec![star(1)]);
         for _ in 1..FLAT_STAR_ROUNDS {
-            assert!(rounds.persistent(vec![star(2)], at).is_empty());
+            assert!(rounds.persistent(vec![star(2)]).is_empty());
         }
-        assert!(rounds.persistent(vec![star(2)], at) == vec![star(2)]);
+        assert!(rounds.persistent(vec![star(2)]) == vec![star(2)]);
     }
 
     /// $B^\top(\nabla A - \lambda\nabla\operatorname{vol}_c)$ at `x`.
