@@ -376,6 +376,10 @@ fn too_few_iterations_exit_1_with_outputs_written() {
     assert_eq!(run.status.code(), Some(1));
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("NOT converged"), "{err}");
+    assert!(err.contains("--resume"), "{err}");
+    // Two steps in, the catenoid's area (5.99) is below that of the two discs (6.27): the
+    // surface is connected, not pinched into them, and no hint may say it is.
+    assert!(!err.contains("pinched"), "{err}");
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     assert_eq!(r["converged"], false);

@@ -277,6 +277,10 @@ fn bad_method_flags_are_errors() {
     );
     assert_eq!(limited.status.code(), Some(1));
     assert_eq!(report(&out)["iterations"], 5);
+    // Gradient descent does not resume from a checkpoint: the hint is a larger limit instead.
+    let stderr = String::from_utf8_lossy(&limited.stderr);
+    assert!(!stderr.contains("plateau solve … --resume"), "{stderr}");
+    assert!(stderr.contains("a larger --max-iterations"), "{stderr}");
 }
 
 #[test]

@@ -48,8 +48,9 @@ struct Setup {
     reference_area: Option<(f64, &'static str)>,
 }
 
-/// A run that did not converge and ended with at most this much more area, relatively, than one
-/// flat disc per boundary loop is reported as pinched into those discs.
+/// A run that did not converge and ended within this relative distance of the area of one flat
+/// disc per boundary loop is reported as pinched into those discs. (A surface pinched into
+/// discs has at least their area; a connected one may have less, as the catenoid has.)
 const GOLDSCHMIDT_GAP: f64 = 1e-3;
 /// The number of boundary loops and Σ_k |a_k| over them (`geometry::boundary_vector_areas`):
 /// the least area of one disc per loop, reached by flat discs.
@@ -405,6 +406,7 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
         out,
         setup.reference_area.map(|r| r.0),
         setup.volume.is_some(),
+        pp_or_newton && settings.refinement_levels == 0,
     );
     if let (Some(c), false) = (&cmc, a.quiet) {
         eprintln!(
@@ -734,7 +736,16 @@ impl Logger {
     }
 
     /// The closing lines; `constrained` for a volume-constrained run.
-    fn summary(&self, r: &MinimalResult, out: &Path, reference: Option<f64>, constrained: bool) {
+    /// The closing lines on stderr. `resumable`: whether `--resume` can continue this run (the
+    /// Pinkall–Polthier and Newton methods on one level, without a volume constraint).
+    fn summary(
+        &self,
+        r: &MinimalResult,
+        out: &Path,
+        reference: Option<f64>,
+        constrained: bool,
+        resumable: bool,
+    ) {
         let status = if r.converged {
             "converged".to_string()
         } else {
@@ -802,7 +813,15 @@ impl Logger {
                 minimal::StopReason::Indefinite | minimal::StopReason::Stalled
             )
         {
-            eprintln!("continue with: plateau solve … --resume {}", out.display());
+            if resumable {
+                eprintln!("continue with: plateau solve … --resume {}", out.display());
+            } else if r.stop == minimal::StopReason::MaxIterations {
+                eprintln!(
+                    "continue with: a larger --max-iterations (or [solver] max_iterations); \
+                     --resume works with the pinkall-polthier and newton methods on one level \
+                     without a volume constraint"
+                );
+            }
         }
         // One disc per boundary loop has at least Σ|a_k| of area (a_k the loop's vector area,
         // equality for flat discs): a run that ended there has pinched into them, whatever
@@ -811,7 +830,7 @@ impl Logger {
         let pinched = !r.converged
             && !constrained
             && loops >= 2
-            && r.final_area <= discs * (1.0 + GOLDSCHMIDT_GAP);
+            && (r.final_area - discs).abs() <= GOLDSCHMIDT_GAP * discs;
         if pinched {
             eprintln!(
                 "hint: the surface has pinched into one disc per boundary loop: its area {:.9} \
