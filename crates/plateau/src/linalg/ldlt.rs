@@ -111,6 +111,17 @@ impl Ldlt {
         Ok(())
     }
 
+    /// The supernodal factor (unit lower L with D on its diagonal), if the analysis is
+    /// supernodal and the last factorisation succeeded.
+    pub(crate) fn supernodal(&self) -> Option<fc::supernodal::SupernodalLdltRef<'_, usize, f64>> {
+        match (self.symbolic.faer_symbolic().raw(), &self.failed) {
+            (fc::SymbolicCholeskyRaw::Supernodal(s), None) => {
+                Some(fc::supernodal::SupernodalLdltRef::new(s, &self.values))
+            }
+            _ => None,
+        }
+    }
+
     /// The diagonal D of the factorisation, in the permuted (elimination) order.
     pub fn pivots(&self) -> Vec<f64> {
         let sym = self.symbolic.faer_symbolic();

@@ -6,8 +6,9 @@
 //! iterative solvers ([`cg`]: preconditioned conjugate gradients for SPD systems and the
 //! nonlinear conjugate gradients of Polthier §2.5), a geometric nested-dissection ordering
 //! ([`nested_dissection`]), Matrix Market files ([`matrix_market`]), the sparse $LDL^\top$
-//! factorisation with its inertia ([`ldlt`]) and the shift-invert eigensolver for
-//! $L u = \lambda M u$ ([`eigen`]).
+//! factorisation with its inertia ([`ldlt`]; split across a separator like the Cholesky
+//! factorisation, with the separator's Schur complement factored by Bunch–Kaufman, in the private
+//! `split_ldlt` module) and the shift-invert eigensolver for $L u = \lambda M u$ ([`eigen`]).
 //!
 //! Matrices are faer's `SparseColMat<usize, f64>`. Symmetric matrices may be stored in full or as
 //! their lower triangle: every routine here reads only entries with row ≥ column.
@@ -21,6 +22,7 @@ pub mod ldlt;
 pub mod matrix_market;
 pub mod nested_dissection;
 pub(crate) mod split;
+pub(crate) mod split_ldlt;
 
 pub use cg::{
     conjugate_gradient, nonlinear_conjugate_gradient, CgOptions, CgReport, NcgMethod, NcgOptions,

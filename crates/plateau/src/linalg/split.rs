@@ -127,10 +127,19 @@ impl Analysis {
 /// (|P₀|, |P₁|, |S|) is worth the split: |S| at most [`MAX_SEPARATOR`] and
 /// [`MAX_SEPARATOR_PER_ROOT`]·√n, the smaller half at least 1/[`MIN_HALF_FRACTION`] of the rest.
 fn usable(sizes: [usize; 3]) -> bool {
+    usable_blocked(sizes, 1)
+}
+
+/// [`usable`] for a matrix whose unknowns come in dense blocks of `block` per mesh vertex (the
+/// three coordinates of a vertex): its sparse factorisation takes about $b^{3/2}$ times the
+/// work of a scalar one on the same number n of unknowns ($(n/b)^{3/2}$ vertices, $b^3$ per
+/// block operation), so the separator may be $\sqrt b$ times larger for the same share of
+/// dense work.
+fn usable_blocked(sizes: [usize; 3], block: usize) -> bool {
     let [n0, n1, sep] = sizes;
     let n = n0 + n1 + sep;
     sep <= MAX_SEPARATOR
-        && sep as f64 <= MAX_SEPARATOR_PER_ROOT * (n as f64).sqrt()
+        && sep as f64 <= MAX_SEPARATOR_PER_ROOT * ((block.max(1) * n) as f64).sqrt()
         && n0.min(n1) * MIN_HALF_FRACTION >= n - sep
 }
 
@@ -151,6 +160,20 @@ pub(crate) fn renumber_dissected(
     fwd: Vec<usize>,
     sizes: [usize; 3],
 ) -> Result<Option<Renumbered<Analysis>>, SolveError> {
+    renumber_dissected_blocked(pattern, fwd, sizes, 1)
+}
+
+/// [`renumber_dissected`] for unknowns in dense blocks of `block` per vertex, which admits a
+/// larger separator ([`usable_blocked`]).
+///
+/// # Errors
+/// As [`renumber_dissected`].
+pub(crate) fn renumber_dissected_blocked(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    fwd: Vec<usize>,
+    sizes: [usize; 3],
+    block: usize,
+) -> Result<Option<Renumbered<Analysis>>, SolveError> {
     let n = square(pattern.nrows(), pattern.ncols())?;
     if sizes.iter().sum::<usize>() != n {
         return Err(SolveError::DimensionMismatch {
@@ -159,7 +182,7 @@ pub(crate) fn renumber_dissected(
             got: sizes.iter().sum(),
         });
     }
-    if !usable(sizes) {
+    if !usable_blocked(sizes, block) {
         return Ok(None);
     }
     // Which part each row is in, by its new number.
@@ -514,24 +537,24 @@ fn split_order(
 
 /// One half's share of the analysis: the pattern of $K_i$ and where its entries come from.
 #[derive(Debug)]
-struct HalfAnalysis {
-    symbolic: SymbolicCholesky,
-    pattern: SymbolicSparseColMat<usize>,
+pub(super) struct HalfAnalysis {
+    pub(super) symbolic: SymbolicCholesky,
+    pub(super) pattern: SymbolicSparseColMat<usize>,
     /// Position in the whole matrix's values of each stored entry of $K_i$.
-    src: Vec<usize>,
+    pub(super) src: Vec<usize>,
     /// First row of $P_i$ in the whole numbering.
-    offset: usize,
+    pub(super) offset: usize,
     /// |P_i|.
-    len: usize,
+    pub(super) len: usize,
 }
 
 /// The analysis of a matrix numbered $(P_0, P_1, S)$ with a separator $S$.
 #[derive(Debug)]
 pub(crate) struct SplitAnalysis {
-    sizes: [usize; 3],
-    halves: [HalfAnalysis; 2],
+    pub(super) sizes: [usize; 3],
+    pub(super) halves: [HalfAnalysis; 2],
     /// The entries of $A_{SS}$: (position in the whole matrix's values, row, column) in $S$.
-    separator: Vec<(usize, usize, usize)>,
+    pub(super) separator: Vec<(usize, usize, usize)>,
 }
 
 impl SplitAnalysis {
@@ -621,6 +644,37 @@ struct HalfFactor<T: FactorScalar> {
     update: Mat<T>,
 }
 
+/// Copies the columns from `first` on of a supernodal factor (the supernodes ending at `ends`,
+/// supernode s read by `supernode(s)`) into the dense lower triangle of `trail`: the trailing
+/// block $M_i$ of a half, whose rows and columns are the separator's.
+pub(super) fn read_trailing<'a, T: Copy + 'a>(
+    ends: &[usize],
+    supernode: impl Fn(usize) -> faer::sparse::linalg::cholesky::supernodal::SupernodeRef<'a, usize, T>,
+    first: usize,
+    mut trail: MatMut<'_, T>,
+) {
+    for (s, &end) in ends.iter().enumerate() {
+        if end <= first {
+            continue;
+        }
+        let node = supernode(s);
+        let (start, val, below) = (node.start(), node.val(), node.pattern());
+        let width = val.ncols();
+        for j in 0..width {
+            let c = start + j;
+            if c < first {
+                continue;
+            }
+            for i in j..width {
+                trail[(start + i - first, c - first)] = val[(i, j)];
+            }
+            for (t, &r) in below.iter().enumerate() {
+                trail[(r - first, c - first)] = val[(width + t, j)];
+            }
+        }
+    }
+}
+
 /// A numeric factorisation on a [`SplitAnalysis`], stored in precision `T` (see
 /// [`FactorScalar`]).
 #[derive(Debug)]
@@ -675,27 +729,12 @@ impl<T: FactorScalar> HalfFactor<T> {
         })?;
         let llt = factored(&self.chol);
         let sym = llt.symbolic();
-        let first = h.len;
-        for s in 0..sym.n_supernodes() {
-            if sym.supernode_end()[s] <= first {
-                continue;
-            }
-            let node = llt.supernode(s);
-            let (start, val, below) = (node.start(), node.val(), node.pattern());
-            let width = val.ncols();
-            for j in 0..width {
-                let c = start + j;
-                if c < first {
-                    continue;
-                }
-                for i in j..width {
-                    self.trail[(start + i - first, c - first)] = val[(i, j)];
-                }
-                for (t, &r) in below.iter().enumerate() {
-                    self.trail[(r - first, c - first)] = val[(width + t, j)];
-                }
-            }
-        }
+        read_trailing(
+            sym.supernode_end(),
+            |s| llt.supernode(s),
+            h.len,
+            self.trail.as_mut(),
+        );
         matmul(
             self.update.as_mut(),
             BlockStructure::TriangularLower,
@@ -879,7 +918,7 @@ impl<T: FactorScalar> SplitCholesky<T> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     /// The adjacency of an undirected graph on `n` vertices from its edges.
@@ -888,7 +927,10 @@ mod tests {
     }
 
     /// The lower-triangle pattern of the graph's adjacency with the diagonal.
-    fn lower_pattern(n: usize, edges: &[(usize, usize)]) -> SymbolicSparseColMat<usize> {
+    pub(in crate::linalg) fn lower_pattern(
+        n: usize,
+        edges: &[(usize, usize)],
+    ) -> SymbolicSparseColMat<usize> {
         let mut col_ptr = vec![0usize; n + 1];
         let mut lower: Vec<(usize, usize)> =
             edges.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
@@ -920,7 +962,7 @@ mod tests {
     }
 
     /// An nx × ny grid graph with one diagonal per square (a triangulated grid).
-    fn grid(nx: usize, ny: usize) -> (usize, Vec<(usize, usize)>) {
+    pub(in crate::linalg) fn grid(nx: usize, ny: usize) -> (usize, Vec<(usize, usize)>) {
         let id = |i: usize, j: usize| j * nx + i;
         let mut e = Vec::new();
         for j in 0..ny {

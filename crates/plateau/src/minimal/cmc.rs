@@ -38,6 +38,13 @@
 //! 1e-10: n = 8, 16, 32 (386, 1538, 6146 vertices) take 12, 16–26 and 25 iterations, 0.05, 0.4–0.7
 //! and 3.5–5 s (2 cores).
 //!
+//! **Two threads.** From 15k DOFs K is ordered by nested dissection and split at its first cut
+//! (`linalg::split_ldlt`): the two halves' sparse $LDL^\top$ run on two threads and the
+//! separator's Schur complement is factored densely with Bunch–Kaufman pivoting; the inertia adds
+//! up over the three parts. On the cube at n = 48 and 64 (41k and 74k DOFs) a factorisation with
+//! its solve takes 83 and 157 ms against 124 and 285 ms whole, and the runs 6.2–6.8 and 14.3 s
+//! against 7.3–7.6 and 16.9 s (`benches/results/2026-12-24-cmc-split.md`).
+//!
 //! **Edge flips** (with `MinimalSettings::delaunay_flips`): when no damping makes the system
 //! definite, or Newton takes three shortened steps in a row, on a connectivity that
 //! is not Delaunay, the edges are flipped towards Delaunay, the surface is brought back to the
@@ -103,7 +110,9 @@ use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
 use crate::linalg::cholesky::Renumbered;
 use crate::linalg::dof_order;
-use crate::linalg::{CholeskyOptions, Condition, Ldlt, SolveError, SymmetricOrdering};
+use crate::linalg::split;
+use crate::linalg::split_ldlt::LdltFactor;
+use crate::linalg::{CholeskyOptions, Condition, SolveError, SymmetricOrdering};
 use crate::mesh::{SurfaceMesh, VertexData, VertexId};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use glam::DMat3;
@@ -683,6 +692,18 @@ pub enum CmcMethod {
 /// Smallest damping μ of the Newton system. It also keeps the translations, null modes of the
 /// Lagrangian of a closed surface, away from a zero pivot (see [`KktSystem::fill`]).
 const CMC_MIN_DAMPING: f64 = 1e-10;
+/// Newton systems of at least this many DOFs are ordered by nested dissection and split at its
+/// first cut into two halves factored on two threads (`linalg::split_ldlt`), with the `Auto`
+/// ordering. Measured on the cube at volume 1 (median factorisation and solve per Newton
+/// direction, AMD unsplit against split): 10k DOFs 19–26 against 20–21 ms, 18k 37 against
+/// 28–30 ms, 29k 71 against 46–57 ms, 41k 124 against 83 ms, 74k 285 against 157 ms
+/// (`benches/results/2026-12-24-cmc-split.md`).
+#[cfg(not(test))]
+const CMC_SPLIT_MIN_DOFS: usize = 15_000;
+/// The unit tests below split every system with a usable separator, so that their exact Newton
+/// steps check the split factorisation on small meshes.
+#[cfg(test)]
+const CMC_SPLIT_MIN_DOFS: usize = 1;
 /// Largest damping tried before the Newton system is declared indefinite.
 const CMC_MAX_DAMPING: f64 = 1e8;
 /// Openings of collapsed boundary triangles after an indefinite end, at most.
@@ -710,7 +731,7 @@ struct KktSystem {
     basis: Vec<[DVec3; 3]>,
     /// K's lower triangle renumbered in its elimination order (AMD or nested dissection of the
     /// vertices) with its analysis, kept while the connectivity is; `values` are in that order.
-    analysis: Renumbered,
+    analysis: Renumbered<split::Analysis>,
     /// K's lower triangle in the vertex numbering (`first`), the order `fill` assembles in.
     matrix_pattern: SymbolicSparseColMat<usize>,
     values: Vec<f64>,
@@ -734,23 +755,46 @@ impl KktSystem {
         let p = pattern.symbolic();
         let (first, matrix_pattern) = dof_pattern(p, &count);
         let nnz = matrix_pattern.compute_nnz();
+        let n_dofs: usize = count.iter().sum();
         // Fill-reducing ordering of the vertex graph, each vertex's DOFs kept together (its
-        // blocks are dense): AMD unless nested dissection is asked for. On the cube at n = 32
-        // (18k DOFs) either took 3.6 s, and AMD of the DOF graph itself 5.2 s.
-        let order: Vec<usize> = match ordering {
-            NewtonOrdering::NestedDissection => {
-                crate::linalg::nested_dissection::nested_dissection(p, pos.as_slice())?
-            }
-            _ => crate::linalg::cholesky::amd_order(p)?,
+        // blocks are dense). Nested dissection when asked for, or from `CMC_SPLIT_MIN_DOFS`
+        // DOFs, where K is split at the dissection's first cut into two halves factored on two
+        // threads (`linalg::split_ldlt`); AMD otherwise. On the cube at n = 32 (18k DOFs) AMD
+        // and the dissection took 3.6 s each unsplit, and AMD of the DOF graph itself 5.2 s.
+        let dissected = match ordering {
+            NewtonOrdering::NestedDissection => true,
+            NewtonOrdering::Auto => n_dofs >= CMC_SPLIT_MIN_DOFS,
+            NewtonOrdering::Amd => false,
         };
-        let ordering = SymmetricOrdering::Custom(dof_order(&order, &first, &count));
-        let analysis = Renumbered::new(
-            matrix_pattern.as_ref(),
-            &CholeskyOptions {
-                ordering,
-                ..Default::default()
-            },
-        )?;
+        let whole = |fwd: Vec<usize>| {
+            Renumbered::new(
+                matrix_pattern.as_ref(),
+                &CholeskyOptions {
+                    ordering: SymmetricOrdering::Custom(fwd),
+                    ..Default::default()
+                },
+            )
+            .map(|r| r.map(split::Analysis::Whole))
+        };
+        let analysis = if dissected {
+            let d = crate::linalg::nested_dissection::dissection(p, pos.as_slice())?;
+            let (fwd, sizes) = d.unknowns(&first, &count);
+            let cut = if n_dofs >= CMC_SPLIT_MIN_DOFS {
+                split::renumber_dissected_blocked(matrix_pattern.as_ref(), fwd.clone(), sizes, 3)?
+            } else {
+                None
+            };
+            match cut {
+                Some(a) => a,
+                None => whole(fwd)?,
+            }
+        } else {
+            whole(dof_order(
+                &crate::linalg::cholesky::amd_order(p)?,
+                &first,
+                &count,
+            ))?
+        };
         let slots = pattern.nnz();
         Ok(KktSystem {
             first,
@@ -768,7 +812,7 @@ impl KktSystem {
     }
 
     fn dofs(&self) -> usize {
-        self.analysis.symbolic.n()
+        self.analysis.pattern.nrows()
     }
 
     /// The admissible components $B_v^\top g_v$ of a vertex field, in DOF order.
@@ -879,14 +923,14 @@ impl KktSystem {
 /// negative eigenvalue iff K has none, or K has one and $\langle g_V, K^{-1}g_V\rangle < 0$.
 fn newton_direction(
     sys: &mut KktSystem,
-    ldlt: &mut Option<Ldlt>,
+    ldlt: &mut Option<LdltFactor>,
     ga: &[f64],
     gv: &[f64],
     defect: f64,
 ) -> Result<Option<Vec<f64>>, MinimalError> {
     let factored = match ldlt {
         Some(f) => f.refactor(sys.matrix()),
-        None => Ldlt::factor(&sys.analysis.symbolic, sys.matrix()).map(|f| {
+        None => LdltFactor::new(&sys.analysis.symbolic, sys.matrix()).map(|f| {
             *ldlt = Some(f);
         }),
     };
@@ -937,7 +981,7 @@ fn newton_iterations(run: &mut CmcRun<'_>, may_flip: bool) -> Result<CmcNewtonEn
     let (reference, target) = (run.level.reference, run.level.target);
     let settings = run.settings;
     let mut sys = KktSystem::new(mesh, conditions, &run.m, settings.newton_ordering)?;
-    let mut ldlt: Option<Ldlt> = None;
+    let mut ldlt: Option<LdltFactor> = None;
     let mut mu = settings.initial_damping.max(CMC_MIN_DAMPING);
     let mut shortened = 0;
     while !run.done() {
@@ -1238,5 +1282,58 @@ mod tests {
                 assert!((k1[i] - expected[a]).abs() < 1e-12, "{v}");
             }
         }
+    }
+
+    #[test]
+    fn the_split_newton_direction_is_the_unsplit_one() {
+        // The bordered Newton system of a jittered torus solved on K split at the nested
+        // dissection's first cut (`linalg::split_ldlt`, the halves' LDLᵀ and Bunch–Kaufman on the
+        // separator) and on K whole in AMD order: the same direction, and the same verdict on
+        // definiteness, at dampings from a definite K to one with several negative eigenvalues.
+        let (mesh, pos) = torus(40, 20, 0.1, 7);
+        let free = vec![Condition::Free; mesh.n_vertices()];
+        let mut split_sys = KktSystem::new(&mesh, &free, &pos, NewtonOrdering::Auto).unwrap();
+        let mut whole_sys = KktSystem::new(&mesh, &free, &pos, NewtonOrdering::Amd).unwrap();
+        assert!(matches!(
+            split_sys.analysis.symbolic,
+            split::Analysis::Split(_)
+        ));
+        assert!(matches!(
+            whole_sys.analysis.symbolic,
+            split::Analysis::Whole(_)
+        ));
+        let reference = DVec3::new(0.1, 0.2, -0.1);
+        let ga = split_sys.restrict(&geometry::area_gradient(&mesh, &pos));
+        let gv = split_sys.restrict(&geometry::volume_gradient(&mesh, &shifted(&pos, reference)));
+        let (mut split_ldlt, mut whole_ldlt) = (None, None);
+        let (mut verdicts, mut solved) = (Vec::new(), 0);
+        for sys in [&mut split_sys, &mut whole_sys] {
+            sys.linearise(&mesh, &pos, reference).unwrap();
+        }
+        for mu in [1.0, 0.5, 0.3, 0.2, 0.1, 0.05, 1e-2, 1e-4] {
+            split_sys.fill(0.9, mu);
+            whole_sys.fill(0.9, mu);
+            let a = newton_direction(&mut split_sys, &mut split_ldlt, &ga, &gv, 1e-3).unwrap();
+            let b = newton_direction(&mut whole_sys, &mut whole_ldlt, &ga, &gv, 1e-3).unwrap();
+            let inertia = |f: &Option<LdltFactor>| f.as_ref().unwrap().inertia();
+            assert_eq!(inertia(&split_ldlt), inertia(&whole_ldlt), "μ = {mu}");
+            verdicts.push(inertia(&split_ldlt).negative);
+            assert_eq!(a.is_some(), b.is_some(), "μ = {mu}");
+            if let (Some(a), Some(b)) = (a, b) {
+                solved += 1;
+                let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let diff = a
+                    .iter()
+                    .zip(&b)
+                    .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                assert!(diff <= 1e-9 * scale, "μ = {mu}: {diff:e} of {scale:e}");
+            }
+        }
+        assert!(solved >= 2, "{solved}: {verdicts:?}");
+        // From definite, through one negative eigenvalue (definite on the level set's tangent
+        // space, solved), to several.
+        assert_eq!(verdicts[0], 0, "{verdicts:?}");
+        assert!(verdicts.contains(&1), "{verdicts:?}");
+        assert!(verdicts[7] > 1, "{verdicts:?}");
     }
 }
