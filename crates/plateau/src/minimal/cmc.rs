@@ -42,8 +42,8 @@
 //! (`linalg::split_ldlt`): the two halves' sparse $LDL^\top$ run on two threads and the
 //! separator's Schur complement is factored densely with Bunch–Kaufman pivoting; the inertia adds
 //! up over the three parts. On the cube at n = 48 and 64 (41k and 74k DOFs) a factorisation with
-//! its solve takes 83 and 157 ms against 124 and 285 ms whole, and the runs 6.2–6.8 and 14.3 s
-//! against 7.3–7.6 and 16.9 s (`benches/results/2026-12-24-cmc-split.md`).
+//! its solve takes 83 and 157 ms against 124 and 285 ms whole, and the runs 6.8–7.0 and
+//! 15.1–15.3 s against 7.7–8.5 and 19.5–24.3 s (`benches/results/2026-12-24-cmc-split.md`).
 //!
 //! **Edge flips** (with `MinimalSettings::delaunay_flips`): when no damping makes the system
 //! definite, or Newton takes three shortened steps in a row, on a connectivity that
