@@ -873,4 +873,22 @@ fn edge_flips_keep_the_first_order_methods_off_collapsing_triangles() {
     assert!(flipped.final_area < fixed.final_area);
     let descent = gradient_descent(&p, &with(true, 500)).unwrap();
     assert!(descent.flips > 0 && min_angle(&descent) > 10.0);
+    // Implicit mean curvature flow, 2000 steps at the default time step: without flips its
+    // smallest angle has fallen to 5.0°, with them it stays above 30° at a lower area.
+    let tau = default_time_step(&p.mesh, &p.initial);
+    let flow = |flips: bool| mean_curvature_flow(&p, &with(flips, 2000), tau).unwrap();
+    let (flowed, kept) = (flow(true), flow(false));
+    assert!(
+        flowed.flips > 0 && min_angle(&flowed) > 20.0,
+        "{} flips, {}°",
+        flowed.flips,
+        min_angle(&flowed)
+    );
+    assert!(
+        kept.flips == 0 && min_angle(&kept) < 10.0,
+        "{}",
+        min_angle(&kept)
+    );
+    assert!(flowed.final_area < kept.final_area);
+    assert_eq!(flowed.iterations, 2000);
 }

@@ -236,7 +236,7 @@ pub(crate) enum Flips {
 
 /// A triangle angle below this counts as collapsing for [`Flips::Periodically`] (5°, as
 /// `solve_minimal`'s check after convergence).
-const SLIVER_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;
+pub(super) const SLIVER_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 /// A triangle angle below this counts as collapsed for [`Flips::WhenStuck`] (0.1°, the angle of
 /// a flattened star in [`super::flat_stars`]).
@@ -244,7 +244,7 @@ const COLLAPSED_ANGLE: f64 = super::flat_stars::FLAT_STAR_ANGLE;
 
 /// Iterations between the Delaunay checks of a descent with flips. A check is one pass over
 /// the edges, cheap beside the line searches' area and gradient evaluations.
-const FLIP_CHECK_EVERY: usize = 10;
+pub(super) const FLIP_CHECK_EVERY: usize = 10;
 
 /// Runs the descent from `sink.current()` until the sink is done or a line search fails; by
 /// `flips`, it also ends when `mesh` is no longer Delaunay (by
@@ -604,4 +604,4 @@ fn run_descent<'a>(
 
 /// Flip rounds of a first-order descent at most; after them it goes on without flips on the
 /// last connectivity.
-const MAX_DESCENT_FLIP_ROUNDS: usize = 100;
+pub(super) const MAX_DESCENT_FLIP_ROUNDS: usize = 100;

@@ -23,9 +23,21 @@
 //! and 100 times the area took 394, 371, 368 and 368 steps
 //! (`benches/results/2026-12-14-methods.md`). With no constrained vertex (a closed surface) the flow shrinks the surface and has
 //! no minimal limit.
+//!
+//! **Edge flips** (with `MinimalSettings::delaunay_flips`), as in the first-order descents
+//! ([`super::descent`]): before the flow, and whenever a check every 10 steps finds a triangle
+//! angle below 5° on a connectivity that is not Delaunay, the edges are flipped towards Delaunay
+//! and the flow goes on with the pattern and factorisation of the new connectivity (at most 100
+//! rounds). On the Enneper example the smallest angle after 2000 steps is then 32° (38 flips)
+//! against 5.0° without, at an area lower by 1.2e-4 (gradient ratio 8.8e-4 against 9.1e-4). On
+//! the helicoid example no triangle falls below 5° in 1000 steps, so nothing is flipped; flipping
+//! at every check on a non-Delaunay mesh instead (180 flips) lowered its area from 9.22688 to
+//! 9.21837 but left the gradient ratio at 0.94, and was not kept: the descents keep the
+//! connectivity of meshes that are only briefly non-Delaunay, and so does the flow.
 
 use faer::Mat;
 
+use super::descent::{Sink, FLIP_CHECK_EVERY, MAX_DESCENT_FLIP_ROUNDS, SLIVER_ANGLE};
 use super::pinkall_polthier::{Phase, Run};
 use super::{IterationRecord, MinimalError, MinimalProblem, MinimalResult, MinimalSettings};
 use crate::fem::P1Pattern;
@@ -80,11 +92,37 @@ pub fn mean_curvature_flow_observed<'a>(
         observer(h);
         std::ops::ControlFlow::Continue(())
     });
-    let mesh = &problem.mesh;
+    // With flips (`delaunay_flips`), as the descents do: flip before the flow and whenever it
+    // collapses a triangle on a connectivity that is not Delaunay; a round whose flips changed
+    // nothing goes on without them.
+    let mut flips = settings.delaunay_flips;
+    for round in 0..=MAX_DESCENT_FLIP_ROUNDS {
+        if flips && !run.done() {
+            let flipped = run.flip()?;
+            flips = round < MAX_DESCENT_FLIP_ROUNDS && (round == 0 || flipped > 0);
+        }
+        let mesh = run.mesh.clone();
+        if !flow(&mut run, &mesh, time_step, flips)? {
+            break;
+        }
+    }
+    Ok(run.finish(None))
+}
+
+/// Steps of the flow on the connectivity `mesh` until the run is done; with `flips`, also
+/// until a check every [`FLIP_CHECK_EVERY`] steps finds a triangle angle below
+/// [`SLIVER_ANGLE`] on a connectivity that is not Delaunay, which returns `true` (flip and flow
+/// on).
+fn flow(
+    run: &mut Run<'_>,
+    mesh: &SurfaceMesh,
+    time_step: f64,
+    flips: bool,
+) -> Result<bool, MinimalError> {
     let pattern = P1Pattern::new(mesh);
     let mut solver = DirichletSolver::new(
         pattern.symbolic(),
-        &problem.conditions,
+        &run.problem.conditions,
         3,
         &DirichletOptions::default(),
     )
@@ -93,7 +131,8 @@ pub fn mean_curvature_flow_observed<'a>(
     let (mut stiffness, mut mass, mut system) = (vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]);
     let n = mesh.n_vertices();
     let p = pattern.symbolic();
-    while !run.converged() && run.iterations() < settings.max_iterations {
+    let mut steps = 0;
+    while !run.done() {
         pattern.stiffness_values(mesh, &run.m, &mut stiffness)?;
         pattern.mass_values(mesh, &run.m, &mut mass)?;
         for ((a, m), l) in system.iter_mut().zip(&mass).zip(&stiffness) {
@@ -121,6 +160,15 @@ pub fn mean_curvature_flow_observed<'a>(
             }
         }
         run.accept(next, Phase::Mcf, Some(energy), None)?;
+        steps += 1;
+        if flips
+            && steps % FLIP_CHECK_EVERY == 0
+            && !run.done()
+            && geometry::min_angle(mesh, &run.m).is_some_and(|a| a < SLIVER_ANGLE)
+            && !geometry::is_delaunay(mesh, &run.m, geometry::NON_DELAUNAY_TOLERANCE)
+        {
+            return Ok(true);
+        }
     }
-    Ok(run.finish(None))
+    Ok(false)
 }
