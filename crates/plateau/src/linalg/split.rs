@@ -836,14 +836,7 @@ impl<T: FactorScalar> SplitCholesky<T> {
     fn refactor_inner(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
         let an = &*self.analysis;
         let [n0, n1, ns] = an.sizes;
-        let n = n0 + n1 + ns;
-        if a.nrows() != n || a.ncols() != n {
-            return Err(SolveError::DimensionMismatch {
-                what: "matrix",
-                expected: n,
-                got: a.nrows(),
-            });
-        }
+        check_square(a, n0 + n1 + ns)?;
         let s0 = n0 + n1;
         let v = a.val();
         let [f0, f1] = &mut self.halves;
@@ -883,38 +876,71 @@ impl<T: FactorScalar> SplitCholesky<T> {
         }
     }
 
-    fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
+    fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
         let an = &*self.analysis;
-        let [n0, n1, ns] = an.sizes;
-        check_rhs(rhs.as_ref(), n0 + n1 + ns)?;
-        let s0 = n0 + n1;
         let [f0, f1] = &self.halves;
         let [h0, h1] = &an.halves;
-        let b = rhs.as_ref();
-        let ((r0, my0), (r1, my1)) = rayon::join(|| f0.forward(h0, b), || f1.forward(h1, b));
-        let mut xs = Mat::<T>::from_fn(ns, b.ncols(), |i, j| {
-            T::from_f64(b[(s0 + i, j)]) + my0[(i, j)] + my1[(i, j)]
-        });
-        let l = self.schur.as_ref();
-        solve_lower_triangular_in_place(l, xs.as_mut(), Par::Seq);
-        solve_upper_triangular_in_place(l.transpose(), xs.as_mut(), Par::Seq);
-        let (top, rest) = rhs.as_mut().split_at_row_mut(n0);
-        let (mid, mut sep) = rest.split_at_row_mut(n1);
-        let x = xs.as_ref();
-        rayon::join(
-            || f0.backward(h0, r0, x, top),
-            || f1.backward(h1, r1, x, mid),
-        );
-        for j in 0..x.ncols() {
-            for i in 0..ns {
-                sep[(i, j)] = x[(i, j)].to_f64();
-            }
-        }
-        Ok(())
+        solve_split(
+            an.sizes,
+            rhs,
+            |i, b| [f0, f1][i].forward([h0, h1][i], b),
+            |mut xs| {
+                let l = self.schur.as_ref();
+                solve_lower_triangular_in_place(l, xs.as_mut(), Par::Seq);
+                solve_upper_triangular_in_place(l.transpose(), xs, Par::Seq);
+                Ok(())
+            },
+            |i, r, x, out| [f0, f1][i].backward([h0, h1][i], r, x, out),
+        )
     }
+}
+
+/// Checks that `a` is n×n.
+pub(super) fn check_square(a: SparseColMatRef<'_, usize, f64>, n: usize) -> Result<(), SolveError> {
+    if a.nrows() != n || a.ncols() != n {
+        return Err(SolveError::DimensionMismatch {
+            what: "matrix",
+            expected: n,
+            got: a.nrows(),
+        });
+    }
+    Ok(())
+}
+
+/// The solve of a split factorisation of unknowns $(P_0, P_1, S)$ of `sizes`, in place on `rhs`
+/// (module docs): `forward(i, b)` runs half i's forward substitution on its rows of b and returns
+/// its rows with $M_i y_i$; `separator` solves the Schur complement's system in place on
+/// $b_S + M_0 y_0 + M_1 y_1$; `backward(i, rows, x_S, out)` runs half i's back substitution and
+/// writes $x_i$ into `out`, its rows of `rhs`. The halves run on two threads.
+pub(super) fn solve_split<T: FactorScalar>(
+    sizes: [usize; 3],
+    mut rhs: MatMut<'_, f64>,
+    forward: impl Fn(usize, MatRef<'_, f64>) -> (Mat<T>, Mat<T>) + Sync,
+    separator: impl FnOnce(MatMut<'_, T>) -> Result<(), SolveError>,
+    backward: impl Fn(usize, Mat<T>, MatRef<'_, T>, MatMut<'_, f64>) + Sync,
+) -> Result<(), SolveError> {
+    let [n0, n1, ns] = sizes;
+    check_rhs(rhs.as_ref(), n0 + n1 + ns)?;
+    let s0 = n0 + n1;
+    let b = rhs.as_ref();
+    let ((r0, my0), (r1, my1)) = rayon::join(|| forward(0, b), || forward(1, b));
+    let mut xs = Mat::<T>::from_fn(ns, b.ncols(), |i, j| {
+        T::from_f64(b[(s0 + i, j)]) + my0[(i, j)] + my1[(i, j)]
+    });
+    separator(xs.as_mut())?;
+    let (top, rest) = rhs.as_mut().split_at_row_mut(n0);
+    let (mid, mut sep) = rest.split_at_row_mut(n1);
+    let x = xs.as_ref();
+    rayon::join(|| backward(0, r0, x, top), || backward(1, r1, x, mid));
+    for j in 0..x.ncols() {
+        for i in 0..ns {
+            sep[(i, j)] = x[(i, j)].to_f64();
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -54,8 +54,10 @@ use faer::sparse::SparseColMatRef;
 use faer::{Accum, Col, Conj, Mat, MatMut, MatRef, Par, Spec};
 
 use super::ldlt::{Inertia, Ldlt};
-use super::split::{read_trailing, Analysis, HalfAnalysis, SplitAnalysis};
-use super::{check_rhs, SolveError};
+use super::split::{
+    check_square, read_trailing, solve_split, Analysis, HalfAnalysis, SplitAnalysis,
+};
+use super::SolveError;
 
 /// The separator block of each half is $c\,I$ with c this many times the largest entry of A,
 /// and grows by the same factor while a half's trailing block $cI - W_i$ is not positive
@@ -415,14 +417,7 @@ impl SplitLdlt {
     fn refactor_inner(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
         let an = &*self.analysis;
         let [n0, n1, ns] = an.sizes;
-        let n = n0 + n1 + ns;
-        if a.nrows() != n || a.ncols() != n {
-            return Err(SolveError::DimensionMismatch {
-                what: "matrix",
-                expected: n,
-                got: a.nrows(),
-            });
-        }
+        check_square(a, n0 + n1 + ns)?;
         let v = a.val();
         let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let mut shift = TRAILING_SHIFT * largest.max(f64::MIN_POSITIVE);
@@ -489,46 +484,40 @@ impl SplitLdlt {
         Ok(())
     }
 
-    fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
+    fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
         let an = &*self.analysis;
-        let [n0, n1, ns] = an.sizes;
-        check_rhs(rhs.as_ref(), n0 + n1 + ns)?;
-        let s0 = n0 + n1;
         let [f0, f1] = &self.halves;
         let [h0, h1] = &an.halves;
-        let b = rhs.as_ref();
-        let ((r0, my0), (r1, my1)) = rayon::join(|| f0.forward(h0, b), || f1.forward(h1, b));
-        let k = b.ncols();
-        let mut xs = Mat::<f64>::from_fn(ns, k, |i, j| b[(s0 + i, j)] + my0[(i, j)] + my1[(i, j)]);
-        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, ns);
-        let req = bunch_kaufman::solve::solve_in_place_scratch::<usize, f64>(ns, k, Par::Seq);
-        let mut mem = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
-        bunch_kaufman::solve::solve_in_place_with_conj(
-            self.schur.as_ref(),
-            self.schur.diagonal(),
-            self.subdiagonal.as_diagonal(),
-            Conj::No,
-            perm,
-            xs.as_mut(),
-            Par::Seq,
-            MemStack::new(&mut mem),
-        );
-        let (top, rest) = rhs.as_mut().split_at_row_mut(n0);
-        let (mid, mut sep) = rest.split_at_row_mut(n1);
-        let x = xs.as_ref();
-        rayon::join(
-            || f0.backward(h0, r0, x, top),
-            || f1.backward(h1, r1, x, mid),
-        );
-        for j in 0..k {
-            for i in 0..ns {
-                sep[(i, j)] = x[(i, j)];
-            }
-        }
-        Ok(())
+        let ns = an.sizes[2];
+        solve_split(
+            an.sizes,
+            rhs,
+            |i, b| [f0, f1][i].forward([h0, h1][i], b),
+            |mut xs| {
+                let perm = PermRef::new_checked(&self.perm, &self.perm_inv, ns);
+                let req = bunch_kaufman::solve::solve_in_place_scratch::<usize, f64>(
+                    ns,
+                    xs.ncols(),
+                    Par::Seq,
+                );
+                let mut mem = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
+                bunch_kaufman::solve::solve_in_place_with_conj(
+                    self.schur.as_ref(),
+                    self.schur.diagonal(),
+                    self.subdiagonal.as_diagonal(),
+                    Conj::No,
+                    perm,
+                    xs.as_mut(),
+                    Par::Seq,
+                    MemStack::new(&mut mem),
+                );
+                Ok(())
+            },
+            |i, r, x, out| [f0, f1][i].backward([h0, h1][i], r, x, out),
+        )
     }
 }
 
@@ -555,11 +544,17 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn the_split_ldlt_of_an_indefinite_matrix_solves_and_counts_its_negative_eigenvalues() {
-        // A triangulated 40 × 30 grid's graph Laplacian shifted into its spectrum, split at the
-        // first cut of a geometric nested dissection.
-        let (nx, ny) = (40, 30);
+    /// A triangulated nx × ny grid's lower-triangle pattern, its geometric nested dissection
+    /// and the pattern renumbered and analysed split at the dissection's first cut.
+    fn split_grid(
+        nx: usize,
+        ny: usize,
+    ) -> (
+        usize,
+        faer::sparse::SymbolicSparseColMat<usize>,
+        crate::linalg::nested_dissection::Dissection,
+        crate::linalg::cholesky::Renumbered<Analysis>,
+    ) {
         let (n, edges) = grid(nx, ny);
         let pattern = lower_pattern(n, &edges);
         let points: Vec<glam::DVec3> = (0..n)
@@ -569,6 +564,15 @@ mod tests {
         let r = renumber_dissected(pattern.as_ref(), d.order.clone(), d.top)
             .unwrap()
             .expect("a usable cut");
+        (n, pattern, d, r)
+    }
+
+    #[test]
+    fn the_split_ldlt_of_an_indefinite_matrix_solves_and_counts_its_negative_eigenvalues() {
+        // A triangulated 40 × 30 grid's graph Laplacian shifted into its spectrum, split at the
+        // first cut of a geometric nested dissection.
+        let (nx, ny) = (40, 30);
+        let (n, pattern, _, r) = split_grid(nx, ny);
         assert!(matches!(r.symbolic, Analysis::Split(_)));
         for sigma in [0.37, 2.5, 5.9] {
             let values = r.entries_to_new(&shifted(&pattern, sigma));
@@ -613,15 +617,7 @@ mod tests {
     #[test]
     fn a_refactored_split_ldlt_takes_the_new_values_and_a_wrong_size_is_an_error() {
         let (nx, ny) = (24, 20);
-        let (n, edges) = grid(nx, ny);
-        let pattern = lower_pattern(n, &edges);
-        let points: Vec<glam::DVec3> = (0..n)
-            .map(|v| glam::DVec3::new((v % nx) as f64, (v / nx) as f64, 0.0))
-            .collect();
-        let d = dissection(pattern.as_ref(), &points).unwrap();
-        let r = renumber_dissected(pattern.as_ref(), d.order.clone(), d.top)
-            .unwrap()
-            .expect("a usable cut");
+        let (n, pattern, _, r) = split_grid(nx, ny);
         let first = r.entries_to_new(&shifted(&pattern, -0.5));
         let mut f = LdltFactor::new(
             &r.symbolic,
@@ -662,15 +658,7 @@ mod tests {
         // an eigenvalue some 10⁶ times larger than the entries of A, so the trailing blocks need
         // c raised (`TRAILING_SHIFT`) before they are positive definite.
         let (nx, ny) = (16, 12);
-        let (n, edges) = grid(nx, ny);
-        let pattern = lower_pattern(n, &edges);
-        let points: Vec<glam::DVec3> = (0..n)
-            .map(|v| glam::DVec3::new((v % nx) as f64, (v / nx) as f64, 0.0))
-            .collect();
-        let d = dissection(pattern.as_ref(), &points).unwrap();
-        let r = renumber_dissected(pattern.as_ref(), d.order.clone(), d.top)
-            .unwrap()
-            .expect("a usable cut");
+        let (n, pattern, d, r) = split_grid(nx, ny);
         let dense_of = |values: &[f64]| {
             let a = SparseColMatRef::new(r.pattern.as_ref(), values).to_dense();
             Mat::<f64>::from_fn(n, n, |i, j| if i >= j { a[(i, j)] } else { a[(j, i)] })

@@ -566,42 +566,62 @@ fn run_descent<'a>(
     // With flips (`delaunay_flips`), as `solve_minimal` does: flip before descending and
     // whenever the descent leaves the connectivity non-Delaunay, each time restarting from
     // steepest descent on the flipped connectivity.
-    let mut stop = None;
-    let mut flips = settings.delaunay_flips;
+    let stop = flip_rounds(&mut run, settings.delaunay_flips, |run, mesh, flips| {
+        let mut manifold = Conditions {
+            mesh,
+            conditions: &problem.conditions,
+        };
+        let flips = if flips {
+            Flips::Periodically
+        } else {
+            Flips::Never
+        };
+        Ok(
+            match descend(
+                mesh,
+                &mut manifold,
+                run,
+                method,
+                settings.degenerate_tolerance,
+                flips,
+            )? {
+                DescentEnd::Stop(s) => Some(s),
+                DescentEnd::NeedsFlip => None,
+            },
+        )
+    })?;
+    Ok(run.finish(stop))
+}
+
+/// Rounds of a first-order method on a connectivity: `body(run, mesh, flips)` runs on the run's
+/// current connectivity and returns `Some(stop)` when the run ends there, `None` to have it
+/// flipped and go on. With `flips` the edges are flipped towards Delaunay before the first round
+/// and before each further one, at most [`MAX_DESCENT_FLIP_ROUNDS`] times; a round asked for
+/// flips that changed nothing (an edge no flip can fix) and the last round go on without them
+/// rather than restart every few iterations. Returns the last round's stop.
+pub(super) fn flip_rounds(
+    run: &mut Run<'_>,
+    flips: bool,
+    mut body: impl FnMut(
+        &mut Run<'_>,
+        &SurfaceMesh,
+        bool,
+    ) -> Result<Option<Option<StopReason>>, MinimalError>,
+) -> Result<Option<StopReason>, MinimalError> {
+    let mut flips = flips;
     for round in 0..=MAX_DESCENT_FLIP_ROUNDS {
         if flips && !run.done() {
-            // A round asked for flips that changed nothing (an edge no flip can fix): go on
-            // without them rather than restart every few iterations.
             let flipped = run.flip()?;
             flips = round < MAX_DESCENT_FLIP_ROUNDS && (round == 0 || flipped > 0);
         }
         let mesh = run.mesh.clone();
-        let mut manifold = Conditions {
-            mesh: &mesh,
-            conditions: &problem.conditions,
-        };
-        match descend(
-            &mesh,
-            &mut manifold,
-            &mut run,
-            method,
-            settings.degenerate_tolerance,
-            if flips {
-                Flips::Periodically
-            } else {
-                Flips::Never
-            },
-        )? {
-            DescentEnd::Stop(s) => {
-                stop = s;
-                break;
-            }
-            DescentEnd::NeedsFlip => {}
+        if let Some(stop) = body(run, &mesh, flips)? {
+            return Ok(stop);
         }
     }
-    Ok(run.finish(stop))
+    Ok(None)
 }
 
 /// Flip rounds of a first-order descent at most; after them it goes on without flips on the
 /// last connectivity.
-pub(super) const MAX_DESCENT_FLIP_ROUNDS: usize = 100;
+const MAX_DESCENT_FLIP_ROUNDS: usize = 100;

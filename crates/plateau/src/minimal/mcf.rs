@@ -37,7 +37,7 @@
 
 use faer::Mat;
 
-use super::descent::{Sink, FLIP_CHECK_EVERY, MAX_DESCENT_FLIP_ROUNDS, SLIVER_ANGLE};
+use super::descent::{flip_rounds, Sink, FLIP_CHECK_EVERY, SLIVER_ANGLE};
 use super::pinkall_polthier::{Phase, Run};
 use super::{IterationRecord, MinimalError, MinimalProblem, MinimalResult, MinimalSettings};
 use crate::fem::P1Pattern;
@@ -93,19 +93,10 @@ pub fn mean_curvature_flow_observed<'a>(
         std::ops::ControlFlow::Continue(())
     });
     // With flips (`delaunay_flips`), as the descents do: flip before the flow and whenever it
-    // collapses a triangle on a connectivity that is not Delaunay; a round whose flips changed
-    // nothing goes on without them.
-    let mut flips = settings.delaunay_flips;
-    for round in 0..=MAX_DESCENT_FLIP_ROUNDS {
-        if flips && !run.done() {
-            let flipped = run.flip()?;
-            flips = round < MAX_DESCENT_FLIP_ROUNDS && (round == 0 || flipped > 0);
-        }
-        let mesh = run.mesh.clone();
-        if !flow(&mut run, &mesh, time_step, flips)? {
-            break;
-        }
-    }
+    // collapses a triangle on a connectivity that is not Delaunay.
+    flip_rounds(&mut run, settings.delaunay_flips, |run, mesh, flips| {
+        Ok((!flow(run, mesh, time_step, flips)?).then_some(None))
+    })?;
     Ok(run.finish(None))
 }
 
