@@ -61,7 +61,12 @@
 //! [`crate::linalg::eigen`]); the lowest eigenvalues are computed by the shift-invert eigensolver,
 //! restricted to the constraints, with a shift below the spectrum found by bisection on Cholesky
 //! factorisations of $H_N - \sigma M$ (a factorisation succeeds exactly when σ lies below the
-//! smallest eigenvalue).
+//! smallest eigenvalue). When the $LDL^\top$ factorisation shows $H_N$ positive definite, the
+//! bracket is [0, the Rayleigh quotient after 12 inverse iterations with that factorisation]
+//! and its first try just below the top usually ends it: on the converged catenoids of 50k and
+//! 200k vertices `plateau index` took 0.95 and 5.6 s against 1.27 and 8.3 s (medians of 3),
+//! with 1 Cholesky factorisation for the shift instead of 12
+//! (`benches/results/2026-12-24-index-shift.md`).
 
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use glam::DMat3;
@@ -486,8 +491,10 @@ pub fn morse_index(
     let pivot_ratio = ldlt.pivot_ratio();
 
     // A shift just below the spectrum, by bisection on Cholesky factorisations of H − σM (the
-    // unconstrained spectrum, which the constrained one interlaces from above).
-    let sigma = shift_below_spectrum(&h, &mass, &symbolic)?;
+    // unconstrained spectrum, which the constrained one interlaces from above), from 0 when the
+    // factorisation above shows H positive definite.
+    let definite = (ldlt.inertia().negative == 0).then_some(&ldlt);
+    let sigma = shift_below_spectrum(&h, &mass, &symbolic, definite)?;
     let k = options.k.min(m.saturating_sub(constraints.len()).max(1));
     let eig = eigs_shift_invert(
         h.as_ref(),
@@ -513,14 +520,25 @@ pub fn morse_index(
     })
 }
 
+/// Inverse iterations $x \leftarrow H^{-1}Mx$ whose Rayleigh quotient bounds λ_min from above
+/// when H is known to be positive definite (see [`shift_below_spectrum`]).
+const INVERSE_ITERATIONS: usize = 12;
+
 /// A σ < λ_min of $H u = \lambda M u$ (M diagonal) within a few percent of the bracket width of
 /// λ_min: Gershgorin's bound on $M^{-1/2} H M^{-1/2}$ starts the bracket from below, the
 /// Rayleigh quotient of the constant vector from above, and bisection on whether the Cholesky
 /// factorisation of $H - \sigma M$ succeeds (exactly when σ < λ_min) narrows it.
+///
+/// With `definite`, the $LDL^\top$ factorisation of H with no negative pivot (H is positive
+/// definite, so λ_min > 0), the bracket starts at 0 instead, its top is the Rayleigh quotient
+/// after [`INVERSE_ITERATIONS`] inverse iterations with that factorisation, and σ = 0.96 × that
+/// top is tried first: on the converged 200k-vertex catenoid the bracket from Gershgorin's bound
+/// took 12 Cholesky factorisations, this one 1.
 fn shift_below_spectrum(
     h: &SparseColMat<usize, f64>,
     mass: &[f64],
     symbolic: &SymbolicCholesky,
+    definite: Option<&Ldlt>,
 ) -> Result<f64, crate::Error> {
     let n = mass.len();
     let mut radius = vec![0.0; n];
@@ -578,7 +596,14 @@ fn shift_below_spectrum(
         }
         Cholesky::factor(symbolic, shifted.as_ref()).is_ok()
     };
-    if !spd(lo, &mut shifted) {
+    if let Some(f) = definite {
+        lo = 0.0;
+        hi = hi.min(inverse_iteration_bound(h, mass, f)?);
+        let first = 0.96 * hi;
+        if first > lo && spd(first, &mut shifted) {
+            lo = first;
+        }
+    } else if !spd(lo, &mut shifted) {
         // Gershgorin's bound guarantees this; round-off on an extreme mesh could defeat it.
         lo -= scale;
     }
@@ -597,11 +622,82 @@ fn shift_below_spectrum(
     Ok(lo - (hi - lo).max(1e-6 * scale))
 }
 
+/// The Rayleigh quotient $x^\top H x / x^\top M x$ (an upper bound of λ_min) after
+/// [`INVERSE_ITERATIONS`] steps $x \leftarrow H^{-1} M x$ with the factorisation `f` of H, from
+/// a fixed vector without symmetry (so that it is not orthogonal to the lowest mode of a
+/// symmetric surface).
+fn inverse_iteration_bound(
+    h: &SparseColMat<usize, f64>,
+    mass: &[f64],
+    f: &Ldlt,
+) -> Result<f64, SolveError> {
+    let n = mass.len();
+    let mut x: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * (0.7 * i as f64).sin()).collect();
+    for _ in 0..INVERSE_ITERATIONS {
+        let mut y: Vec<f64> = x.iter().zip(mass).map(|(xi, m)| xi * m).collect();
+        f.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut y, n, 1))?;
+        let norm = y
+            .iter()
+            .zip(mass)
+            .map(|(yi, m)| yi * yi * m)
+            .sum::<f64>()
+            .sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Ok(f64::INFINITY);
+        }
+        x = y.iter().map(|yi| yi / norm).collect();
+    }
+    let mut hx = vec![0.0; n];
+    crate::linalg::sym_lower_mul_add_slice(h.as_ref(), &x, &mut hx, 1.0);
+    let xhx: f64 = x.iter().zip(&hx).map(|(a, b)| a * b).sum();
+    let xmx: f64 = x.iter().zip(mass).map(|(a, m)| a * a * m).sum();
+    Ok(if xmx > 0.0 { xhx / xmx } else { f64::INFINITY })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::fem::p1_stiffness;
     use crate::shapes::{disk, Disk};
+
+    #[test]
+    fn a_definite_hessian_gets_its_shift_from_inverse_iteration_just_below_its_lowest_eigenvalue() {
+        // The Dirichlet path Laplacian tridiag(−1, 2, −1) of order 60 with the mass diag(0.5):
+        // λ_min = 2(2 − 2 cos(π/61)) exactly.
+        let n = 60;
+        let mut triplets = Vec::new();
+        for i in 0..n {
+            triplets.push(faer::sparse::Triplet::new(i, i, 2.0));
+            if i + 1 < n {
+                triplets.push(faer::sparse::Triplet::new(i + 1, i, -1.0));
+            }
+        }
+        let h = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).unwrap();
+        let mass = vec![0.5; n];
+        let lambda_min = 2.0 * (2.0 - 2.0 * (std::f64::consts::PI / (n as f64 + 1.0)).cos());
+        let symbolic = SymbolicCholesky::new(h.symbolic(), &CholeskyOptions::default()).unwrap();
+        let ldlt = Ldlt::factor(&symbolic, h.as_ref()).unwrap();
+        assert_eq!(ldlt.inertia().negative, 0);
+        // The Rayleigh quotient bounds λ_min from above, here to 1e-6 (the ratio λ₁/λ₂ ≈ 1/4).
+        let bound = inverse_iteration_bound(&h, &mass, &ldlt).unwrap();
+        assert!(
+            bound >= lambda_min * (1.0 - 1e-12),
+            "{bound} < {lambda_min}"
+        );
+        assert!(
+            bound <= lambda_min * (1.0 + 1e-6),
+            "{bound} against {lambda_min}"
+        );
+        // With the factorisation the shift lies 4–8% below λ_min; without it, bisection from
+        // Gershgorin's bound also ends below λ_min.
+        let with = shift_below_spectrum(&h, &mass, &symbolic, Some(&ldlt)).unwrap();
+        assert!(
+            with < lambda_min && with > 0.9 * lambda_min,
+            "{with} against {lambda_min}"
+        );
+        let without = shift_below_spectrum(&h, &mass, &symbolic, None).unwrap();
+        assert!(without < lambda_min, "{without} against {lambda_min}");
+    }
 
     #[test]
     fn on_a_planar_mesh_the_normal_hessian_is_the_dirichlet_stiffness() {
