@@ -409,7 +409,9 @@ pub struct MinimalSettings {
 #[non_exhaustive]
 pub enum NewtonOrdering {
     /// Nested dissection for blocks of 5,000 DOFs or more, AMD below (on the 10k-vertex
-    /// catenoid band the normal block factors in 7.6 ms with it against 8.0 ms with AMD).
+    /// catenoid band the normal block factors in 7.6 ms with it against 8.0 ms with AMD). The
+    /// volume-constrained Newton system ([`solve_cmc`](super::solve_cmc)) takes nested dissection,
+    /// split at its first cut over two threads, from 15,000 DOFs, and AMD below.
     #[default]
     Auto,
     /// Approximate minimum degree (faer's).
