@@ -761,11 +761,8 @@ impl KktSystem {
         // DOFs, where K is split at the dissection's first cut into two halves factored on two
         // threads (`linalg::split_ldlt`); AMD otherwise. On the cube at n = 32 (18k DOFs) AMD
         // and the dissection took 3.6 s each unsplit, and AMD of the DOF graph itself 5.2 s.
-        let dissected = match ordering {
-            NewtonOrdering::NestedDissection => true,
-            NewtonOrdering::Auto => n_dofs >= CMC_SPLIT_MIN_DOFS,
-            NewtonOrdering::Amd => false,
-        };
+        let halved = n_dofs >= CMC_SPLIT_MIN_DOFS && ordering != NewtonOrdering::Amd;
+        let dissected = halved || ordering == NewtonOrdering::NestedDissection;
         let whole = |fwd: Vec<usize>| {
             Renumbered::new(
                 matrix_pattern.as_ref(),
@@ -779,7 +776,7 @@ impl KktSystem {
         let analysis = if dissected {
             let d = crate::linalg::nested_dissection::dissection(p, pos.as_slice())?;
             let (fwd, sizes) = d.unknowns(&first, &count);
-            let cut = if n_dofs >= CMC_SPLIT_MIN_DOFS {
+            let cut = if halved {
                 split::renumber_dissected_blocked(matrix_pattern.as_ref(), fwd.clone(), sizes, 3)?
             } else {
                 None

@@ -40,6 +40,8 @@
 //! removes the h-dependence of the fast modes but not the slow linear convergence near the
 //! minimum; the Newton finish is quadratic there.
 
+use std::ops::ControlFlow;
+
 use super::pinkall_polthier::{check_degenerate, project, tangent_basis, Phase, Run};
 use super::StopReason;
 use super::{IterationRecord, MinimalError, MinimalProblem, MinimalResult, MinimalSettings};
@@ -246,6 +248,14 @@ const COLLAPSED_ANGLE: f64 = super::flat_stars::FLAT_STAR_ANGLE;
 /// the edges, cheap beside the line searches' area and gradient evaluations.
 pub(super) const FLIP_CHECK_EVERY: usize = 10;
 
+/// Whether a triangle of (`mesh`, `x`) has an angle below `below` while the connectivity is not
+/// Delaunay (by [`NON_DELAUNAY_TOLERANCE`](geometry::NON_DELAUNAY_TOLERANCE)): a collapse that
+/// edge flips may stop, the periodic check of the first-order methods.
+pub(super) fn collapsing_off_delaunay(mesh: &SurfaceMesh, x: &Positions, below: f64) -> bool {
+    geometry::min_angle(mesh, x).is_some_and(|a| a < below)
+        && !geometry::is_delaunay(mesh, x, geometry::NON_DELAUNAY_TOLERANCE)
+}
+
 /// Runs the descent from `sink.current()` until the sink is done or a line search fails; by
 /// `flips`, it also ends when `mesh` is no longer Delaunay (by
 /// [`NON_DELAUNAY_TOLERANCE`](geometry::NON_DELAUNAY_TOLERANCE)), so that the caller can flip.
@@ -325,9 +335,10 @@ pub(crate) fn descend(
             Flips::WhenStuck => Some(COLLAPSED_ANGLE),
             Flips::Periodically => Some(SLIVER_ANGLE),
         };
-        let check = collapsing.filter(|_| iterations % FLIP_CHECK_EVERY == 0 && !sink.done());
-        if check.is_some_and(|below| {
-            geometry::min_angle(mesh, &x).is_some_and(|a| a < below) && needs_flip(&x)
+        if collapsing.is_some_and(|below| {
+            iterations % FLIP_CHECK_EVERY == 0
+                && !sink.done()
+                && collapsing_off_delaunay(mesh, &x, below)
         }) {
             return Ok(DescentEnd::NeedsFlip);
         }
@@ -585,8 +596,8 @@ fn run_descent<'a>(
                 settings.degenerate_tolerance,
                 flips,
             )? {
-                DescentEnd::Stop(s) => Some(s),
-                DescentEnd::NeedsFlip => None,
+                DescentEnd::Stop(s) => ControlFlow::Break(s),
+                DescentEnd::NeedsFlip => ControlFlow::Continue(()),
             },
         )
     })?;
@@ -594,8 +605,8 @@ fn run_descent<'a>(
 }
 
 /// Rounds of a first-order method on a connectivity: `body(run, mesh, flips)` runs on the run's
-/// current connectivity and returns `Some(stop)` when the run ends there, `None` to have it
-/// flipped and go on. With `flips` the edges are flipped towards Delaunay before the first round
+/// current connectivity and breaks with the stop when the run ends there, or continues to have
+/// it flipped and go on. With `flips` the edges are flipped towards Delaunay before the first round
 /// and before each further one, at most [`MAX_DESCENT_FLIP_ROUNDS`] times; a round asked for
 /// flips that changed nothing (an edge no flip can fix) and the last round go on without them
 /// rather than restart every few iterations. Returns the last round's stop.
@@ -606,7 +617,7 @@ pub(super) fn flip_rounds(
         &mut Run<'_>,
         &SurfaceMesh,
         bool,
-    ) -> Result<Option<Option<StopReason>>, MinimalError>,
+    ) -> Result<ControlFlow<Option<StopReason>>, MinimalError>,
 ) -> Result<Option<StopReason>, MinimalError> {
     let mut flips = flips;
     for round in 0..=MAX_DESCENT_FLIP_ROUNDS {
@@ -615,7 +626,7 @@ pub(super) fn flip_rounds(
             flips = round < MAX_DESCENT_FLIP_ROUNDS && (round == 0 || flipped > 0);
         }
         let mesh = run.mesh.clone();
-        if let Some(stop) = body(run, &mesh, flips)? {
+        if let ControlFlow::Break(stop) = body(run, &mesh, flips)? {
             return Ok(stop);
         }
     }

@@ -6,8 +6,9 @@
 //! two edges, and the edges of its link (a b, b c, c a) see an angle of 0° at v, so the Delaunay
 //! criterion never asks for them. Newton's system there is indefinite at every damping, or the
 //! iteration crawls with the triangles collapsed. Measured on the volume-constrained helicoids
-//! of `benches/cmc_helicoid_scan.sh` (`benches/results/2026-12-24-flat-stars.md`): 21 of the 22
-//! runs that did not converge ended on such stars, the other on a boundary triangle.
+//! of `benches/cmc_helicoid_scan.sh` (`benches/results/2026-12-24-flat-stars.md`): 20 of the 22
+//! runs that did not converge ended on such stars, the other two on boundary triangles collapsed
+//! onto their boundary edge.
 //!
 //! [`remove_flat_stars`] replaces each such star by the one triangle (a, b, c) of its link, in
 //! the orientation of the star. The three triangles and the one have the same boundary, so the

@@ -37,7 +37,9 @@
 
 use faer::Mat;
 
-use super::descent::{flip_rounds, Sink, FLIP_CHECK_EVERY, SLIVER_ANGLE};
+use std::ops::ControlFlow;
+
+use super::descent::{collapsing_off_delaunay, flip_rounds, Sink, FLIP_CHECK_EVERY, SLIVER_ANGLE};
 use super::pinkall_polthier::{Phase, Run};
 use super::{IterationRecord, MinimalError, MinimalProblem, MinimalResult, MinimalSettings};
 use crate::fem::P1Pattern;
@@ -95,7 +97,11 @@ pub fn mean_curvature_flow_observed<'a>(
     // With flips (`delaunay_flips`), as the descents do: flip before the flow and whenever it
     // collapses a triangle on a connectivity that is not Delaunay.
     flip_rounds(&mut run, settings.delaunay_flips, |run, mesh, flips| {
-        Ok((!flow(run, mesh, time_step, flips)?).then_some(None))
+        Ok(if flow(run, mesh, time_step, flips)? {
+            ControlFlow::Continue(())
+        } else {
+            ControlFlow::Break(None)
+        })
     })?;
     Ok(run.finish(None))
 }
@@ -155,8 +161,7 @@ fn flow(
         if flips
             && steps % FLIP_CHECK_EVERY == 0
             && !run.done()
-            && geometry::min_angle(mesh, &run.m).is_some_and(|a| a < SLIVER_ANGLE)
-            && !geometry::is_delaunay(mesh, &run.m, geometry::NON_DELAUNAY_TOLERANCE)
+            && collapsing_off_delaunay(mesh, &run.m, SLIVER_ANGLE)
         {
             return Ok(true);
         }
