@@ -293,9 +293,66 @@ impl<T: FactorScalar> Factor<T> {
     pub(crate) fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
         match self {
             Factor::Whole(c) => c.solve_in_place(rhs),
-            Factor::Split(c) => c.solve_in_place(rhs),
+            Factor::Split(c) => solve_split(vec![(&**c as &dyn SplitSolve<T>, rhs)]),
         }
     }
+}
+
+/// A factorisation to compute for [`factor_two`]: the factor to refactor (or to create, if
+/// `None`) from `matrix`, given on the renumbered pattern of `analysis` with values checked
+/// finite.
+pub(crate) struct FactorJob<'a, T: FactorScalar> {
+    pub(crate) factor: &'a mut Option<Factor<T>>,
+    pub(crate) analysis: &'a Analysis,
+    pub(crate) matrix: SparseColMatRef<'a, usize, f64>,
+}
+
+impl<T: FactorScalar> FactorJob<'_, T> {
+    /// This factorisation alone.
+    ///
+    /// # Errors
+    /// As [`Factor::new`].
+    pub(crate) fn run(self) -> Result<(), SolveError> {
+        match self.factor {
+            Some(f) => f.refactor_analysed(self.matrix),
+            None => Factor::new(self.analysis, self.matrix).map(|f| *self.factor = Some(f)),
+        }
+    }
+}
+
+/// Two factorisations at once on two threads, as [`Factor::new`] /
+/// [`Factor::refactor_analysed`] each (same errors, one result per job).
+///
+/// When both are split, thread i factors half i of each, so the threads get equal work
+/// however different the two matrices' sizes: `rayon::join` of the two factorisations hands one
+/// thread both halves of one matrix and a half of the other. On the 200k-vertex catenoid's full
+/// Newton step (the normal block's halves took 105 ms each, the tangential block's 400 and
+/// 445 ms) that was 655 ms on one thread against 400 on the other.
+pub(crate) fn factor_two<T: FactorScalar>(
+    a: FactorJob<'_, T>,
+    b: FactorJob<'_, T>,
+) -> [Result<(), SolveError>; 2] {
+    let (Analysis::Split(sa), Analysis::Split(sb)) = (a.analysis, b.analysis) else {
+        let (ra, rb) = rayon::join(|| a.run(), || b.run());
+        return [ra, rb];
+    };
+    let (ma, mb) = (a.matrix, b.matrix);
+    let fa = SplitCholesky::unfactored_in(a.factor, sa);
+    let fb = SplitCholesky::unfactored_in(b.factor, sb);
+    let checks = [fa.check(ma), fb.check(mb)];
+    if checks.iter().any(Result::is_err) {
+        return checks;
+    }
+    let ([a0, a1], [b0, b1]) = (&mut fa.halves, &mut fb.halves);
+    let half = |f: &mut HalfFactor<T>,
+                an: &SplitAnalysis,
+                m: SparseColMatRef<'_, usize, f64>,
+                i| { f.factor(&an.halves[i], m.val(), an.sizes[0] + an.sizes[1]) };
+    let ((ra0, rb0), (ra1, rb1)) = rayon::join(
+        || (half(a0, sa, ma, 0), half(b0, sb, mb, 0)),
+        || (half(a1, sa, ma, 1), half(b1, sb, mb, 1)),
+    );
+    [fa.finish(ra0.and(ra1), ma), fb.finish(rb0.and(rb1), mb)]
 }
 
 /// An elimination order with a separator: `fwd` numbers $P_0$, then $P_1$, then $S$ (each half in
@@ -812,40 +869,77 @@ impl<T: FactorScalar> HalfFactor<T> {
 }
 
 impl<T: FactorScalar> SplitCholesky<T> {
-    fn factor(
-        analysis: &Arc<SplitAnalysis>,
-        a: SparseColMatRef<'_, usize, f64>,
-    ) -> Result<Self, SolveError> {
+    fn unfactored(analysis: &Arc<SplitAnalysis>) -> Self {
         let ns = analysis.sizes[2];
-        let mut f = SplitCholesky {
+        SplitCholesky {
             analysis: analysis.clone(),
             halves: [HalfFactor::new(ns), HalfFactor::new(ns)],
             schur: Mat::zeros(ns, ns),
             failed: None,
-        };
+        }
+    }
+
+    /// The split factor in `slot`, made there (unfactored) on `analysis` if the slot holds none.
+    fn unfactored_in<'a>(
+        slot: &'a mut Option<Factor<T>>,
+        analysis: &Arc<SplitAnalysis>,
+    ) -> &'a mut Self {
+        if !matches!(slot, Some(Factor::Split(_))) {
+            *slot = Some(Factor::Split(Box::new(Self::unfactored(analysis))));
+        }
+        match slot {
+            Some(Factor::Split(f)) => f,
+            _ => unreachable!("set above"),
+        }
+    }
+
+    fn factor(
+        analysis: &Arc<SplitAnalysis>,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<Self, SolveError> {
+        let mut f = Self::unfactored(analysis);
         f.refactor(a)?;
         Ok(f)
     }
 
     fn refactor(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
-        let r = self.refactor_inner(a);
-        self.failed = r.as_ref().err().cloned();
-        r
-    }
-
-    fn refactor_inner(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
+        self.check(a)?;
         let an = &*self.analysis;
-        let [n0, n1, ns] = an.sizes;
-        check_square(a, n0 + n1 + ns)?;
-        let s0 = n0 + n1;
+        let s0 = an.sizes[0] + an.sizes[1];
         let v = a.val();
         let [f0, f1] = &mut self.halves;
         let (r0, r1) = rayon::join(
             || f0.factor(&an.halves[0], v, s0),
             || f1.factor(&an.halves[1], v, s0),
         );
-        r0?;
-        r1?;
+        self.finish(r0.and(r1), a)
+    }
+
+    /// Whether `a` has this factorisation's size; a factor that is not is left failed.
+    fn check(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), SolveError> {
+        let r = check_square(a, self.analysis.sizes.iter().sum());
+        if let Err(e) = &r {
+            self.failed = Some(e.clone());
+        }
+        r
+    }
+
+    /// After the halves' factorisations (`halves`: the first failure): the separator's Schur
+    /// complement and its factor; records the outcome for the solves.
+    fn finish(
+        &mut self,
+        halves: Result<(), SolveError>,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<(), SolveError> {
+        let r = halves.and_then(|()| self.factor_separator(a.val()));
+        self.failed = r.as_ref().err().cloned();
+        r
+    }
+
+    fn factor_separator(&mut self, v: &[f64]) -> Result<(), SolveError> {
+        let an = &*self.analysis;
+        let [n0, n1, ns] = an.sizes;
+        let s0 = n0 + n1;
         // Schur complement of the separator: M₀M₀ᵀ + M₁M₁ᵀ − A_SS (lower triangle).
         let (u0, u1) = (&self.halves[0].update, &self.halves[1].update);
         for j in 0..ns {
@@ -875,26 +969,54 @@ impl<T: FactorScalar> SplitCholesky<T> {
             }
         }
     }
+}
 
-    fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
-        if let Some(e) = &self.failed {
-            return Err(e.clone());
+impl<T: FactorScalar> SplitSolve<T> for SplitCholesky<T> {
+    fn sizes(&self) -> [usize; 3] {
+        self.analysis.sizes
+    }
+
+    fn ready(&self) -> Result<(), SolveError> {
+        self.failed.clone().map_or(Ok(()), Err)
+    }
+
+    fn forward(&self, i: usize, b: MatRef<'_, f64>) -> (Mat<T>, Mat<T>) {
+        self.halves[i].forward(&self.analysis.halves[i], b)
+    }
+
+    fn separator(&self, mut xs: MatMut<'_, T>) -> Result<(), SolveError> {
+        let l = self.schur.as_ref();
+        solve_lower_triangular_in_place(l, xs.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(l.transpose(), xs, Par::Seq);
+        Ok(())
+    }
+
+    fn backward(&self, i: usize, rows: Mat<T>, xs: MatRef<'_, T>, out: MatMut<'_, f64>) {
+        self.halves[i].backward(&self.analysis.halves[i], rows, xs, out);
+    }
+}
+
+/// Solves two factorisations' systems at once on two threads, `a` on `ra` and `b` on `rb` in
+/// place, as [`Factor::solve_in_place`] each: when both are split, thread i runs half i of each
+/// (see [`factor_two`]).
+///
+/// # Errors
+/// The first of the two solves' errors.
+pub(crate) fn solve_two<T: FactorScalar>(
+    a: &Factor<T>,
+    ra: MatMut<'_, f64>,
+    b: &Factor<T>,
+    rb: MatMut<'_, f64>,
+) -> Result<(), SolveError> {
+    match (a, b) {
+        (Factor::Split(fa), Factor::Split(fb)) => solve_split(vec![
+            (&**fa as &dyn SplitSolve<T>, ra),
+            (&**fb as &dyn SplitSolve<T>, rb),
+        ]),
+        _ => {
+            let (x, y) = rayon::join(|| a.solve_in_place(ra), || b.solve_in_place(rb));
+            x.and(y)
         }
-        let an = &*self.analysis;
-        let [f0, f1] = &self.halves;
-        let [h0, h1] = &an.halves;
-        solve_split(
-            an.sizes,
-            rhs,
-            |i, b| [f0, f1][i].forward([h0, h1][i], b),
-            |mut xs| {
-                let l = self.schur.as_ref();
-                solve_lower_triangular_in_place(l, xs.as_mut(), Par::Seq);
-                solve_upper_triangular_in_place(l.transpose(), xs, Par::Seq);
-                Ok(())
-            },
-            |i, r, x, out| [f0, f1][i].backward([h0, h1][i], r, x, out),
-        )
     }
 }
 
@@ -910,34 +1032,75 @@ pub(super) fn check_square(a: SparseColMatRef<'_, usize, f64>, n: usize) -> Resu
     Ok(())
 }
 
-/// The solve of a split factorisation of unknowns $(P_0, P_1, S)$ of `sizes`, in place on `rhs`
-/// (module docs): `forward(i, b)` runs half i's forward substitution on its rows of b and returns
-/// its rows with $M_i y_i$; `separator` solves the Schur complement's system in place on
-/// $b_S + M_0 y_0 + M_1 y_1$; `backward(i, rows, x_S, out)` runs half i's back substitution and
-/// writes $x_i$ into `out`, its rows of `rhs`. The halves run on two threads.
+/// The stages of the solve of a split factorisation of unknowns $(P_0, P_1, S)$ (module docs),
+/// for [`solve_split`].
+pub(super) trait SplitSolve<T: FactorScalar>: Sync {
+    /// (|P₀|, |P₁|, |S|).
+    fn sizes(&self) -> [usize; 3];
+    /// `Err` if the last factorisation failed.
+    fn ready(&self) -> Result<(), SolveError>;
+    /// Half i's forward substitution on its rows of `b`: returns its rows with $M_i y_i$.
+    fn forward(&self, i: usize, b: MatRef<'_, f64>) -> (Mat<T>, Mat<T>);
+    /// The Schur complement's system, in place on $b_S + M_0 y_0 + M_1 y_1$.
+    fn separator(&self, xs: MatMut<'_, T>) -> Result<(), SolveError>;
+    /// Half i's back substitution from its `rows` and $x_S$: writes $x_i$ into `out`, its
+    /// rows of the right-hand side.
+    fn backward(&self, i: usize, rows: Mat<T>, xs: MatRef<'_, T>, out: MatMut<'_, f64>);
+}
+
+/// One half's back substitution in [`solve_split`]: the system, the half's rows from its forward
+/// substitution, and its rows of the right-hand side.
+type BackSubstitution<'a, T> = (&'a dyn SplitSolve<T>, Mat<T>, MatMut<'a, f64>);
+
+/// Solves each split system in place on its right-hand side. The halves run on two threads:
+/// thread i runs half i of every system, so that systems of different sizes share the threads
+/// equally.
 pub(super) fn solve_split<T: FactorScalar>(
-    sizes: [usize; 3],
-    mut rhs: MatMut<'_, f64>,
-    forward: impl Fn(usize, MatRef<'_, f64>) -> (Mat<T>, Mat<T>) + Sync,
-    separator: impl FnOnce(MatMut<'_, T>) -> Result<(), SolveError>,
-    backward: impl Fn(usize, Mat<T>, MatRef<'_, T>, MatMut<'_, f64>) + Sync,
+    systems: Vec<(&dyn SplitSolve<T>, MatMut<'_, f64>)>,
 ) -> Result<(), SolveError> {
-    let [n0, n1, ns] = sizes;
-    check_rhs(rhs.as_ref(), n0 + n1 + ns)?;
-    let s0 = n0 + n1;
-    let b = rhs.as_ref();
-    let ((r0, my0), (r1, my1)) = rayon::join(|| forward(0, b), || forward(1, b));
-    let mut xs = Mat::<T>::from_fn(ns, b.ncols(), |i, j| {
-        T::from_f64(b[(s0 + i, j)]) + my0[(i, j)] + my1[(i, j)]
-    });
-    separator(xs.as_mut())?;
-    let (top, rest) = rhs.as_mut().split_at_row_mut(n0);
-    let (mid, mut sep) = rest.split_at_row_mut(n1);
-    let x = xs.as_ref();
-    rayon::join(|| backward(0, r0, x, top), || backward(1, r1, x, mid));
-    for j in 0..x.ncols() {
-        for i in 0..ns {
-            sep[(i, j)] = x[(i, j)].to_f64();
+    for (s, rhs) in &systems {
+        s.ready()?;
+        check_rhs(rhs.as_ref(), s.sizes().iter().sum())?;
+    }
+    let lane = |i: usize| -> Vec<(Mat<T>, Mat<T>)> {
+        systems
+            .iter()
+            .map(|(s, rhs)| s.forward(i, rhs.as_ref()))
+            .collect()
+    };
+    let (y0, y1) = rayon::join(|| lane(0), || lane(1));
+    let mut xs = Vec::with_capacity(systems.len());
+    for ((s, rhs), ((_, my0), (_, my1))) in systems.iter().zip(y0.iter().zip(&y1)) {
+        let [n0, n1, ns] = s.sizes();
+        let b = rhs.as_ref();
+        let mut x = Mat::<T>::from_fn(ns, b.ncols(), |i, j| {
+            T::from_f64(b[(n0 + n1 + i, j)]) + my0[(i, j)] + my1[(i, j)]
+        });
+        s.separator(x.as_mut())?;
+        xs.push(x);
+    }
+    // Each right-hand side's rows of P₀ go to thread 0, those of P₁ to thread 1.
+    let (mut lanes, mut seps) = ([Vec::new(), Vec::new()], Vec::new());
+    for (((s, rhs), (r0, _)), (r1, _)) in systems.into_iter().zip(y0).zip(y1) {
+        let [n0, n1, _] = s.sizes();
+        let (top, rest) = rhs.split_at_row_mut(n0);
+        let (mid, sep) = rest.split_at_row_mut(n1);
+        lanes[0].push((s, r0, top));
+        lanes[1].push((s, r1, mid));
+        seps.push(sep);
+    }
+    let [l0, l1] = lanes;
+    let back = |i: usize, lane: Vec<BackSubstitution<'_, T>>| {
+        for ((s, rows, out), x) in lane.into_iter().zip(&xs) {
+            s.backward(i, rows, x.as_ref(), out);
+        }
+    };
+    rayon::join(|| back(0, l0), || back(1, l1));
+    for (mut sep, x) in seps.into_iter().zip(&xs) {
+        for j in 0..x.ncols() {
+            for i in 0..x.nrows() {
+                sep[(i, j)] = x[(i, j)].to_f64();
+            }
         }
     }
     Ok(())

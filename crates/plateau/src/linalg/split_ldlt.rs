@@ -55,7 +55,7 @@ use faer::{Accum, Col, Conj, Mat, MatMut, MatRef, Par, Spec};
 
 use super::ldlt::{Inertia, Ldlt};
 use super::split::{
-    check_square, read_trailing, solve_split, Analysis, HalfAnalysis, SplitAnalysis,
+    check_square, read_trailing, solve_split, Analysis, HalfAnalysis, SplitAnalysis, SplitSolve,
 };
 use super::SolveError;
 
@@ -485,39 +485,44 @@ impl SplitLdlt {
     }
 
     fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
-        if let Some(e) = &self.failed {
-            return Err(e.clone());
-        }
-        let an = &*self.analysis;
-        let [f0, f1] = &self.halves;
-        let [h0, h1] = &an.halves;
-        let ns = an.sizes[2];
-        solve_split(
-            an.sizes,
-            rhs,
-            |i, b| [f0, f1][i].forward([h0, h1][i], b),
-            |mut xs| {
-                let perm = PermRef::new_checked(&self.perm, &self.perm_inv, ns);
-                let req = bunch_kaufman::solve::solve_in_place_scratch::<usize, f64>(
-                    ns,
-                    xs.ncols(),
-                    Par::Seq,
-                );
-                let mut mem = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
-                bunch_kaufman::solve::solve_in_place_with_conj(
-                    self.schur.as_ref(),
-                    self.schur.diagonal(),
-                    self.subdiagonal.as_diagonal(),
-                    Conj::No,
-                    perm,
-                    xs.as_mut(),
-                    Par::Seq,
-                    MemStack::new(&mut mem),
-                );
-                Ok(())
-            },
-            |i, r, x, out| [f0, f1][i].backward([h0, h1][i], r, x, out),
-        )
+        solve_split(vec![(self as &dyn SplitSolve<f64>, rhs)])
+    }
+}
+
+impl SplitSolve<f64> for SplitLdlt {
+    fn sizes(&self) -> [usize; 3] {
+        self.analysis.sizes
+    }
+
+    fn ready(&self) -> Result<(), SolveError> {
+        self.failed.clone().map_or(Ok(()), Err)
+    }
+
+    fn forward(&self, i: usize, b: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>) {
+        self.halves[i].forward(&self.analysis.halves[i], b)
+    }
+
+    fn separator(&self, mut xs: MatMut<'_, f64>) -> Result<(), SolveError> {
+        let ns = self.analysis.sizes[2];
+        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, ns);
+        let req =
+            bunch_kaufman::solve::solve_in_place_scratch::<usize, f64>(ns, xs.ncols(), Par::Seq);
+        let mut mem = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
+        bunch_kaufman::solve::solve_in_place_with_conj(
+            self.schur.as_ref(),
+            self.schur.diagonal(),
+            self.subdiagonal.as_diagonal(),
+            Conj::No,
+            perm,
+            xs.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
+        Ok(())
+    }
+
+    fn backward(&self, i: usize, rows: Mat<f64>, xs: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+        self.halves[i].backward(&self.analysis.halves[i], rows, xs, out);
     }
 }
 

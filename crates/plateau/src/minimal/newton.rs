@@ -191,24 +191,7 @@ impl AreaHessian {
 
     /// Re-fills the blocks for new positions; `Err(face index)` for a face of zero area.
     fn fill(&mut self, mesh: &SurfaceMesh, pos: &Positions) -> Result<(), usize> {
-        self.blocks.fill(DMat3::ZERO);
-        let diag = self.pattern.diagonal_slots();
-        let slots = self.pattern.halfedge_slots();
-        let triangles = mesh.triangles();
-        let blocks = &mut self.blocks;
-        by_face(
-            triangles.len(),
-            |f| triangle_hessian(triangles[f].map(|v| pos[v])),
-            |f, (diagonal, upper)| {
-                let t = triangles[f];
-                for k in 0..3 {
-                    let [a, b] = slots[3 * f + k]; // halfedge k: corner k → k+1
-                    blocks[a as usize] += upper[k];
-                    blocks[b as usize] += upper[k].transpose();
-                    blocks[diag[t[k].idx()] as usize] += diagonal[k];
-                }
-            },
-        )
+        fill_blocks(&self.pattern, &mut self.blocks, mesh, pos)
     }
 
     /// Fills `out` (one value per slot of the pattern) with $a_i^\top H_{ij} a_j$ for one
@@ -275,6 +258,33 @@ impl AreaHessian {
         }
         out
     }
+}
+
+/// [`AreaHessian::fill`] on the blocks `blocks` of `pattern`, a free function so that the
+/// pattern can be read elsewhere meanwhile.
+fn fill_blocks(
+    pattern: &P1Pattern,
+    blocks: &mut [DMat3],
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+) -> Result<(), usize> {
+    blocks.fill(DMat3::ZERO);
+    let diag = pattern.diagonal_slots();
+    let slots = pattern.halfedge_slots();
+    let triangles = mesh.triangles();
+    by_face(
+        triangles.len(),
+        |f| triangle_hessian(triangles[f].map(|v| pos[v])),
+        |f, (diagonal, upper)| {
+            let t = triangles[f];
+            for k in 0..3 {
+                let [a, b] = slots[3 * f + k]; // halfedge k: corner k → k+1
+                blocks[a as usize] += upper[k];
+                blocks[b as usize] += upper[k].transpose();
+                blocks[diag[t[k].idx()] as usize] += diagonal[k];
+            }
+        },
+    )
 }
 
 /// Faces per batch of [`by_face`]: its buffer stays in the cache.
@@ -599,8 +609,36 @@ impl<T: FactorScalar> Block<T> {
         vertices: SymbolicSparseColMatRef<'_, usize>,
         column: impl Fn(usize, usize, usize) -> E,
     ) -> Result<bool, MinimalError> {
-        let Some(analysis) = self.symbolic.get()? else {
+        if !self.assemble_with(vertices, column)? {
             return Ok(true);
+        }
+        let job = self.job().expect("assembled");
+        factor_outcome(job.run())
+    }
+
+    /// [`Block::factor`]'s assembly without the factorisation; `Ok(false)` for a block without
+    /// DOFs (nothing to factor).
+    fn assemble(
+        &mut self,
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+        op: Operator<'_>,
+        basis: &[[DVec3; 3]],
+    ) -> Result<bool, MinimalError> {
+        self.assemble_with(vertices, |s, j, b| {
+            let column = op.block(s) * basis[j][b];
+            move |i: usize, a: usize| basis[i][a].dot(column)
+        })
+    }
+
+    /// Fills the block's values as [`Block::factor_with`] describes and checks them finite;
+    /// `Ok(false)` for a block without DOFs.
+    fn assemble_with<E: Fn(usize, usize) -> f64>(
+        &mut self,
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+        column: impl Fn(usize, usize, usize) -> E,
+    ) -> Result<bool, MinimalError> {
+        let Some(analysis) = self.symbolic.get()? else {
+            return Ok(false);
         };
         let mut out = 0;
         for j in 0..self.k.len() {
@@ -619,19 +657,29 @@ impl<T: FactorScalar> Block<T> {
             }
         }
         debug_assert_eq!(out, self.values.len());
-        let a = SparseColMatRef::new(analysis.pattern.as_ref(), &self.values);
         // The matrix is built on the analysed pattern: only its values need checking.
-        let r = check_finite(a).and_then(|()| match &mut self.factor {
-            Some(f) => f.refactor_analysed(a),
-            None => split::Factor::<T>::new(&analysis.symbolic, a).map(|f| {
-                self.factor = Some(f);
-            }),
-        });
-        match r {
-            Ok(()) => Ok(true),
-            Err(SolveError::NotPositiveDefinite { .. }) => Ok(false),
-            Err(e) => Err(e.into()),
-        }
+        check_finite(SparseColMatRef::new(
+            analysis.pattern.as_ref(),
+            &self.values,
+        ))?;
+        Ok(true)
+    }
+
+    /// The factorisation of the assembled values (after [`Block::assemble_with`]); `None` for a
+    /// block without DOFs.
+    fn job(&mut self) -> Option<split::FactorJob<'_, T>> {
+        let analysis = self.symbolic.known()?;
+        Some(split::FactorJob {
+            factor: &mut self.factor,
+            analysis: &analysis.symbolic,
+            matrix: SparseColMatRef::new(analysis.pattern.as_ref(), &self.values),
+        })
+    }
+
+    /// The last factorisation with the block's renumbering, if the block has DOFs and has been
+    /// factored.
+    fn factored(&self) -> Option<(&split::Factor<T>, &Renumbered<split::Analysis>)> {
+        Some((self.factor.as_ref()?, self.symbolic.known()?))
     }
 
     /// The step δ = −F K⁻¹ Fᵀ g with this block's frame vectors F and last factorisation, zero
@@ -727,7 +775,7 @@ impl<T: FactorScalar> Block<T> {
 
     /// `x ← K⁻¹ x` with the last factorisation.
     fn solve_in_place(&self, x: &mut [f64]) -> Result<(), SolveError> {
-        let (Some(f), Some(analysis)) = (&self.factor, self.symbolic.known()) else {
+        let Some((f, analysis)) = self.factored() else {
             return Ok(());
         };
         let mut y = analysis.rows_to_new(x);
@@ -735,6 +783,40 @@ impl<T: FactorScalar> Block<T> {
         x.copy_from_slice(&analysis.rows_from_new(&y));
         Ok(())
     }
+}
+
+/// `Ok(true)` for a factorisation that succeeded, `Ok(false)` for one that met a non-positive
+/// pivot.
+fn factor_outcome(r: Result<(), SolveError>) -> Result<bool, MinimalError> {
+    match r {
+        Ok(()) => Ok(true),
+        Err(SolveError::NotPositiveDefinite { .. }) => Ok(false),
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// `xa ← K_a⁻¹ xa` and `xb ← K_b⁻¹ xb` with the two blocks' last factorisations, on two threads
+/// with each thread taking one half of each when both are split (`split::solve_two`).
+fn solve_two<T: FactorScalar>(
+    a: &Block<T>,
+    xa: &mut [f64],
+    b: &Block<T>,
+    xb: &mut [f64],
+) -> Result<(), SolveError> {
+    let (Some((fa, ra)), Some((fb, rb))) = (a.factored(), b.factored()) else {
+        a.solve_in_place(xa)?;
+        return b.solve_in_place(xb);
+    };
+    let (mut ya, mut yb) = (ra.rows_to_new(xa), rb.rows_to_new(xb));
+    split::solve_two(
+        fa,
+        MatMut::from_column_major_slice_mut(&mut ya, a.n_dofs, 1),
+        fb,
+        MatMut::from_column_major_slice_mut(&mut yb, b.n_dofs, 1),
+    )?;
+    xa.copy_from_slice(&ra.rows_from_new(&ya));
+    xb.copy_from_slice(&rb.rows_from_new(&yb));
+    Ok(())
 }
 
 /// $H + \mu\,L\otimes I_3$ on the vertex adjacency pattern: the area Hessian's blocks and the
@@ -875,13 +957,18 @@ impl NewtonSystem {
         pos: &Positions,
         iteration: usize,
     ) -> Result<(), MinimalError> {
-        if self.hessian.fill(mesh, pos).is_err() {
+        // The Hessian's scatter is sequential: the Laplacian's refill runs beside it.
+        let AreaHessian { pattern, blocks } = &mut self.hessian;
+        let pattern = &*pattern;
+        let (filled, refilled) = rayon::join(
+            || fill_blocks(pattern, blocks, mesh, pos),
+            || pattern.stiffness_values(mesh, pos, &mut self.stiffness),
+        );
+        if filled.is_err() {
             // Accepted iterates are checked for degeneracy, so this names the same face.
             check_degenerate(mesh, pos, 0.0, iteration)?;
         }
-        self.hessian
-            .pattern
-            .stiffness_values(mesh, pos, &mut self.stiffness)?;
+        refilled?;
         Ok(())
     }
 
@@ -894,16 +981,19 @@ impl NewtonSystem {
         iteration: usize,
     ) -> Result<(), MinimalError> {
         let normals: Vec<DVec3> = self.basis.iter().map(|b| b[0]).collect();
-        if self
-            .hessian
-            .fill_directional(mesh, pos, &normals, &mut self.normal_hessian)
-            .is_err()
-        {
+        let hessian = &self.hessian;
+        let (filled, refilled) = rayon::join(
+            || hessian.fill_directional(mesh, pos, &normals, &mut self.normal_hessian),
+            || {
+                hessian
+                    .pattern
+                    .stiffness_values(mesh, pos, &mut self.stiffness)
+            },
+        );
+        if filled.is_err() {
             check_degenerate(mesh, pos, 0.0, iteration)?;
         }
-        self.hessian
-            .pattern
-            .stiffness_values(mesh, pos, &mut self.stiffness)?;
+        refilled?;
         Ok(())
     }
 
@@ -942,7 +1032,7 @@ impl NewtonSystem {
     }
 
     /// Factors the normal block (if `normal`) and the rest block (if `rest`) at damping `mu`,
-    /// the two in parallel; `Ok(false)` if one is not positive definite.
+    /// the two in parallel (`split::factor_two`); `Ok(false)` if one is not positive definite.
     fn factor(&mut self, mu: f64, normal: bool, rest: bool) -> Result<bool, MinimalError> {
         let op = Operator {
             hessian: &self.hessian.blocks,
@@ -952,29 +1042,33 @@ impl NewtonSystem {
         let vertices = self.hessian.pattern.symbolic();
         let basis = &self.basis;
         let (n, r) = rayon::join(
-            || {
-                if normal {
-                    self.normal.factor(vertices, op, basis)
-                } else {
-                    Ok(true)
-                }
+            || -> Result<bool, MinimalError> {
+                Ok(normal && self.normal.assemble(vertices, op, basis)?)
             },
-            || {
-                if rest {
-                    self.rest.factor(vertices, op, basis)
-                } else {
-                    Ok(true)
-                }
+            || -> Result<bool, MinimalError> {
+                Ok(rest && self.rest.assemble(vertices, op, basis)?)
             },
         );
         let (n, r) = (n?, r?);
+        let (ok_n, ok_r) = match (
+            n.then(|| self.normal.job()).flatten(),
+            r.then(|| self.rest.job()).flatten(),
+        ) {
+            (Some(a), Some(b)) => {
+                let [a, b] = split::factor_two(a, b);
+                (factor_outcome(a)?, factor_outcome(b)?)
+            }
+            (Some(a), None) => (factor_outcome(a.run())?, true),
+            (None, Some(b)) => (true, factor_outcome(b.run())?),
+            (None, None) => (true, true),
+        };
         if normal {
-            self.normal_current = n;
+            self.normal_current = ok_n;
         }
         if rest {
-            self.rest_current = r;
+            self.rest_current = ok_r;
         }
-        Ok(n && r)
+        Ok(ok_n && ok_r)
     }
 
     /// Factors the whole system at damping `mu` (building its pattern and symbolic
@@ -1047,11 +1141,7 @@ impl NewtonSystem {
         self.normal.gather(&self.basis, g.as_slice(), &mut xn);
         self.rest.gather(&self.basis, g.as_slice(), &mut xr);
         xn.iter_mut().chain(xr.iter_mut()).for_each(|a| *a = -*a);
-        let (a, b) = rayon::join(
-            || self.normal.solve_in_place(&mut xn),
-            || self.rest.solve_in_place(&mut xr),
-        );
-        a.and(b)?;
+        solve_two(&self.normal, &mut xn, &self.rest, &mut xr)?;
         let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
         self.normal
             .scatter_add(&self.basis, &xn, delta.as_mut_slice());
@@ -1095,11 +1185,7 @@ impl NewtonSystem {
         let precondition = |r: &[f64], z: &mut [f64]| -> Result<(), SolveError> {
             z.copy_from_slice(r);
             let (zn, zr) = z.split_at_mut(nn);
-            let (a, b) = rayon::join(
-                || self.normal.solve_in_place(zn),
-                || self.rest.solve_in_place(zr),
-            );
-            a.and(b)
+            solve_two(&self.normal, zn, &self.rest, zr)
         };
         let mut b = vec![0.0; nn + nr];
         {
@@ -1486,11 +1572,18 @@ fn chord_corrections(
         };
         let next = displaced(&x, &delta, 1.0);
         let mut gain = f64::INFINITY;
-        if geometry::degenerate_faces(mesh, &next, run.settings.degenerate_tolerance).is_empty()
-            && area_change(mesh, &x, &delta, 1.0)
-                <= 1e3 * f64::EPSILON * area_change_scale(mesh, &x, &delta)
-        {
-            let g_next = geometry::area_gradient(mesh, &next);
+        // The checks on one thread, the new gradient (needed if they pass) on the other.
+        let (acceptable, g_next) = rayon::join(
+            || {
+                let tol = run.settings.degenerate_tolerance;
+                geometry::degenerate_faces(mesh, &next, tol).is_empty() && {
+                    let (change, scale) = area_change_and_scale(mesh, &x, &delta, 1.0);
+                    change <= 1e3 * f64::EPSILON * scale
+                }
+            },
+            || geometry::area_gradient(mesh, &next),
+        );
+        if acceptable {
             let norm_next = free_gradient_norm(conditions, &g_next);
             if norm_next < norm {
                 gain = norm_next / norm;
@@ -1546,16 +1639,27 @@ fn line_search(
         .zip(delta.as_slice())
         .map(|(a, b)| a.dot(*b))
         .sum();
-    // The area change is computed triangle by triangle from the displacement (`area_change`),
-    // accurate to round-off of the change itself; below this predicted decrease even that is
-    // noise, and the gradient norm is the merit function.
-    let resolvable = -slope > 1e3 * f64::EPSILON * area_change_scale(mesh, &run.m, delta);
+    let (tol, x) = (run.settings.degenerate_tolerance, &run.m);
+    // The degeneracy check and the area change of a trial, one per thread.
+    let check = |trial: &Positions, step: &VertexData<DVec3>, t: f64| {
+        rayon::join(
+            || geometry::degenerate_faces(mesh, trial, tol).is_empty(),
+            || area_change_and_scale(mesh, x, step, t),
+        )
+    };
+    // The area change is computed triangle by triangle from the displacement
+    // ([`area_change_and_scale`]), accurate to round-off of the change itself; below this
+    // predicted decrease even that is noise, and the gradient norm is the merit function.
+    // Decided at t = 1, with the size of the full step's per-triangle changes.
+    let mut resolvable = None;
     let mut t = 1.0;
     for _ in 0..40 {
         let trial = displaced(&run.m, delta, t);
-        if geometry::degenerate_faces(mesh, &trial, run.settings.degenerate_tolerance).is_empty() {
+        let (valid, (change, scale)) = check(&trial, delta, t);
+        let resolvable = *resolvable.get_or_insert(-slope > 1e3 * f64::EPSILON * scale);
+        if valid {
             let good = if resolvable {
-                area_change(mesh, &run.m, delta, t) <= 1e-4 * t * slope // Armijo
+                change <= 1e-4 * t * slope // Armijo
             } else {
                 let gt = geometry::area_gradient(mesh, &trial);
                 free_gradient_norm(&run.problem.conditions, &gt) < run.gradient_norm
@@ -1572,10 +1676,8 @@ fn line_search(
                     .map(|(d, c)| *d + *c)
                     .collect();
                 let corrected = displaced(&trial, &dc, 1.0);
-                if geometry::degenerate_faces(mesh, &corrected, run.settings.degenerate_tolerance)
-                    .is_empty()
-                    && area_change(mesh, &run.m, &total, 1.0) <= 1e-4 * slope
-                {
+                let (valid, (change, _)) = check(&corrected, &total, 1.0);
+                if valid && change <= 1e-4 * slope {
                     return Ok(Some((corrected, 1.0)));
                 }
             }
@@ -1587,8 +1689,15 @@ fn line_search(
 
 /// $\operatorname{area}(x + t\delta) - \operatorname{area}(x)$ summed over triangles, each term
 /// $\tfrac12(|c'|^2 - |c|^2)/(|c'| + |c|)$ with $c = e_1\times e_2$ and $c' - c$ expanded in the
-/// displacements, so that the difference does not cancel against the total area.
-fn area_change(mesh: &SurfaceMesh, x: &Positions, delta: &VertexData<DVec3>, t: f64) -> f64 {
+/// displacements, so that the difference does not cancel against the total area; with the size
+/// $\tfrac12\sum_T |c'_T - c_T|$ of the per-triangle changes, of which round-off in the first is
+/// a few ε.
+fn area_change_and_scale(
+    mesh: &SurfaceMesh,
+    x: &Positions,
+    delta: &VertexData<DVec3>,
+    t: f64,
+) -> (f64, f64) {
     mesh.triangles()
         .iter()
         .map(|tri| {
@@ -1600,27 +1709,14 @@ fn area_change(mesh: &SurfaceMesh, x: &Positions, delta: &VertexData<DVec3>, t: 
             let dc = e1.cross(f2) + f1.cross(e2) + f1.cross(f2);
             let c_new = c + dc;
             let denom = c_new.length() + c.length();
-            if denom > 0.0 {
+            let change = if denom > 0.0 {
                 0.5 * dc.dot(c_new + c) / denom
             } else {
                 0.0
-            }
+            };
+            (change, 0.5 * dc.length())
         })
-        .sum()
-}
-
-/// The size $\tfrac12\sum_T |c'_T - c_T|$ of the per-triangle changes of a full step: round-off
-/// in [`area_change`] is a few ε times this.
-fn area_change_scale(mesh: &SurfaceMesh, x: &Positions, delta: &VertexData<DVec3>) -> f64 {
-    mesh.triangles()
-        .iter()
-        .map(|tri| {
-            let [p0, p1, p2] = tri.map(|v| x[v]);
-            let [d0, d1, d2] = tri.map(|v| delta[v]);
-            let (e1, e2, f1, f2) = (p1 - p0, p2 - p0, d1 - d0, d2 - d0);
-            0.5 * (e1.cross(f2) + f1.cross(e2) + f1.cross(f2)).length()
-        })
-        .sum::<f64>()
+        .fold((0.0, 0.0), |(a, b), (c, d)| (a + c, b + d))
 }
 
 /// How a Newton phase ended.

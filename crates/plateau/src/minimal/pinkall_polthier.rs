@@ -831,13 +831,23 @@ impl<'a> Run<'a> {
     ) -> Result<(), MinimalError> {
         let mesh = &self.mesh;
         let iteration = self.iterations() + 1;
-        check_degenerate(mesh, &m_next, self.settings.degenerate_tolerance, iteration)?;
-        let area = geometry::total_area(mesh, &m_next);
+        // Two independent halves of the work, one per thread (each is a pass over the mesh).
+        let (checked, (gradient, step)) = rayon::join(
+            || -> Result<(f64, f64), MinimalError> {
+                check_degenerate(mesh, &m_next, self.settings.degenerate_tolerance, iteration)?;
+                let min_angle = geometry::min_angle(mesh, &m_next).unwrap_or(0.0);
+                Ok((geometry::total_area(mesh, &m_next), min_angle))
+            },
+            || {
+                let g = gradient.unwrap_or_else(|| geometry::area_gradient(mesh, &m_next));
+                let norm = free_gradient_norm(&self.problem.conditions, &g);
+                ((g, norm), max_displacement(&self.m, &m_next))
+            },
+        );
+        let (area, min_angle) = checked?;
         self.area_increases
             .extend(area_increase(iteration, self.area, area));
-        let step = max_displacement(&self.m, &m_next);
-        self.gradient = gradient.unwrap_or_else(|| geometry::area_gradient(mesh, &m_next));
-        self.gradient_norm = free_gradient_norm(&self.problem.conditions, &self.gradient);
+        (self.gradient, self.gradient_norm) = gradient;
         self.area = area;
         self.m = m_next;
         let ratio = self.ratio();
@@ -850,7 +860,7 @@ impl<'a> Run<'a> {
             gradient_norm: self.gradient_norm,
             gradient_ratio: ratio,
             step,
-            min_angle: geometry::min_angle(mesh, &self.m).unwrap_or(0.0),
+            min_angle,
             damping,
         });
         if let Some(last) = self.history.last() {
