@@ -501,6 +501,9 @@ pub trait FactorScalar:
     fn from_f64(x: f64) -> Self;
     /// This value as `f64`.
     fn to_f64(self) -> f64;
+    /// Whether a matrix is rounded into a buffer of this type before its factorisation
+    /// ([`FactorScalar::native`]).
+    const ROUNDED: bool;
     /// `a` with its values in this type: `a` itself for `f64`, else rounded into `buf`.
     fn native<'a>(
         a: SparseColMatRef<'a, usize, f64>,
@@ -516,6 +519,7 @@ pub trait FactorScalar:
 }
 
 impl FactorScalar for f64 {
+    const ROUNDED: bool = false;
     fn from_f64(x: f64) -> Self {
         x
     }
@@ -539,6 +543,7 @@ impl FactorScalar for f64 {
 }
 
 impl FactorScalar for f32 {
+    const ROUNDED: bool = true;
     fn from_f64(x: f64) -> Self {
         x as f32
     }
@@ -567,6 +572,54 @@ impl FactorScalar for f32 {
                 rhs[(i, j)] = f64::from(x[(i, j)]);
             }
         }
+    }
+}
+
+/// The buffers of a numeric factorisation on a [`SymbolicCholesky`] (the factor, the matrix
+/// rounded to `T`, the workspace), allocated and written once, so that a caller can have their
+/// pages mapped ahead of the first factorisation, on a thread with time to spare
+/// ([`Cholesky::factor_in_storage`]). A fresh page costs far more than the stores into it: on the
+/// benchmark machine a first factorisation of the 200k-vertex catenoid's tangential block spent
+/// 108–168 ms of its 400 ms per half in the allocation of a 93 MB factor, a refactorisation
+/// none.
+pub(crate) struct FactorStorage<T: FactorScalar> {
+    values: Vec<T>,
+    matrix: Vec<T>,
+    workspace: MemBuffer,
+}
+
+impl<T: FactorScalar> std::fmt::Debug for FactorStorage<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FactorStorage")
+            .field("factor_len", &self.values.len())
+            .field("workspace_bytes", &self.workspace.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<T: FactorScalar> FactorStorage<T> {
+    /// Allocates and writes the buffers.
+    ///
+    /// # Errors
+    /// [`SolveError::OutOfMemory`].
+    pub(crate) fn new(symbolic: &SymbolicCholesky) -> Result<Self, SolveError> {
+        let values = zeroed(symbolic.factor_len())?;
+        let matrix = if T::ROUNDED {
+            zeroed(*symbolic.inner.col_ptr.last().unwrap_or(&0))?
+        } else {
+            Vec::new()
+        };
+        let req = symbolic
+            .inner
+            .faer
+            .factorize_numeric_llt_scratch::<T>(symbolic.inner.par, Spec::default());
+        let mut workspace = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
+        workspace.fill(std::mem::MaybeUninit::new(0));
+        Ok(FactorStorage {
+            values,
+            matrix,
+            workspace,
+        })
     }
 }
 
@@ -627,16 +680,24 @@ impl<T: FactorScalar> Cholesky<T> {
         symbolic: &SymbolicCholesky,
         a: SparseColMatRef<'_, usize, f64>,
     ) -> Result<Self, SolveError> {
-        let values = zeroed(symbolic.factor_len())?;
-        let req = symbolic
-            .inner
-            .faer
-            .factorize_numeric_llt_scratch::<T>(symbolic.inner.par, Spec::default());
-        let workspace = MemBuffer::try_new(req).map_err(|_| SolveError::OutOfMemory)?;
+        Self::factor_in_storage(symbolic, FactorStorage::new(symbolic)?, a)
+    }
+
+    /// [`Cholesky::factor_in`] into buffers allocated ahead of time ([`FactorStorage`]).
+    pub(crate) fn factor_in_storage(
+        symbolic: &SymbolicCholesky,
+        storage: FactorStorage<T>,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<Self, SolveError> {
+        let FactorStorage {
+            values,
+            matrix,
+            workspace,
+        } = storage;
         let mut chol = Cholesky {
             symbolic: symbolic.clone(),
             values,
-            matrix: Vec::new(),
+            matrix,
             workspace,
             failed: None,
         };

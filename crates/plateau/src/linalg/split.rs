@@ -45,8 +45,8 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRe
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Spec};
 
 use super::cholesky::{
-    amd_order, inverse_permutation, Cholesky, CholeskyOptions, FactorScalar, Renumbered,
-    SymbolicCholesky, SymmetricOrdering,
+    amd_order, inverse_permutation, Cholesky, CholeskyOptions, FactorScalar, FactorStorage,
+    Renumbered, SymbolicCholesky, SymmetricOrdering,
 };
 use super::{check_rhs, square, symmetric_adjacency, SolveError};
 
@@ -266,9 +266,31 @@ impl<T: FactorScalar> Factor<T> {
         analysis: &Analysis,
         a: SparseColMatRef<'_, usize, f64>,
     ) -> Result<Self, SolveError> {
-        match analysis {
-            Analysis::Whole(s) => Cholesky::<T>::factor_in(s, a).map(Factor::Whole),
-            Analysis::Split(s) => SplitCholesky::factor(s, a).map(|f| Factor::Split(Box::new(f))),
+        Self::new_in(analysis, None, a)
+    }
+
+    /// [`Factor::new`] into buffers allocated ahead ([`Storage::new`] on the same analysis), or
+    /// fresh ones.
+    ///
+    /// # Errors
+    /// As [`Factor::new`].
+    pub(crate) fn new_in(
+        analysis: &Analysis,
+        storage: Option<Storage<T>>,
+        a: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<Self, SolveError> {
+        match (analysis, storage) {
+            (Analysis::Whole(s), Some(Storage::Whole(st))) => {
+                Cholesky::<T>::factor_in_storage(s, st, a).map(Factor::Whole)
+            }
+            (Analysis::Whole(s), _) => Cholesky::<T>::factor_in(s, a).map(Factor::Whole),
+            (Analysis::Split(s), storage) => {
+                let halves = match storage {
+                    Some(Storage::Split(h)) => Some(*h),
+                    _ => None,
+                };
+                SplitCholesky::factor(s, halves, a).map(|f| Factor::Split(Box::new(f)))
+            }
         }
     }
 
@@ -298,6 +320,45 @@ impl<T: FactorScalar> Factor<T> {
     }
 }
 
+/// The buffers of a first factorisation on an [`Analysis`], allocated and written ahead of it
+/// (see [`FactorStorage`]): a whole factor's, or each half's with its copy of the values.
+pub(crate) enum Storage<T: FactorScalar> {
+    Whole(FactorStorage<T>),
+    Split(Box<[HalfStorage<T>; 2]>),
+}
+
+/// A half's buffers in a [`Storage`].
+pub(crate) struct HalfStorage<T: FactorScalar> {
+    factor: FactorStorage<T>,
+    values: Vec<f64>,
+}
+
+impl<T: FactorScalar> Storage<T> {
+    /// Allocates and writes the buffers of a factorisation on `analysis`.
+    ///
+    /// # Errors
+    /// [`SolveError::OutOfMemory`].
+    pub(crate) fn new(analysis: &Analysis) -> Result<Self, SolveError> {
+        Ok(match analysis {
+            Analysis::Whole(s) => Storage::Whole(FactorStorage::new(s)?),
+            Analysis::Split(a) => {
+                let half = |h: &HalfAnalysis| -> Result<HalfStorage<T>, SolveError> {
+                    let mut values = Vec::new();
+                    values
+                        .try_reserve_exact(h.src.len())
+                        .map_err(|_| SolveError::OutOfMemory)?;
+                    values.resize(h.src.len(), 0.0);
+                    Ok(HalfStorage {
+                        factor: FactorStorage::new(&h.symbolic)?,
+                        values,
+                    })
+                };
+                Storage::Split(Box::new([half(&a.halves[0])?, half(&a.halves[1])?]))
+            }
+        })
+    }
+}
+
 /// A factorisation to compute for [`factor_two`]: the factor to refactor (or to create, if
 /// `None`) from `matrix`, given on the renumbered pattern of `analysis` with values checked
 /// finite.
@@ -305,6 +366,8 @@ pub(crate) struct FactorJob<'a, T: FactorScalar> {
     pub(crate) factor: &'a mut Option<Factor<T>>,
     pub(crate) analysis: &'a Analysis,
     pub(crate) matrix: SparseColMatRef<'a, usize, f64>,
+    /// Buffers for the factor if it is created ([`Storage::new`] on `analysis`).
+    pub(crate) storage: Option<Storage<T>>,
 }
 
 impl<T: FactorScalar> FactorJob<'_, T> {
@@ -315,7 +378,8 @@ impl<T: FactorScalar> FactorJob<'_, T> {
     pub(crate) fn run(self) -> Result<(), SolveError> {
         match self.factor {
             Some(f) => f.refactor_analysed(self.matrix),
-            None => Factor::new(self.analysis, self.matrix).map(|f| *self.factor = Some(f)),
+            None => Factor::new_in(self.analysis, self.storage, self.matrix)
+                .map(|f| *self.factor = Some(f)),
         }
     }
 }
@@ -337,8 +401,8 @@ pub(crate) fn factor_two<T: FactorScalar>(
         return [ra, rb];
     };
     let (ma, mb) = (a.matrix, b.matrix);
-    let fa = SplitCholesky::unfactored_in(a.factor, sa);
-    let fb = SplitCholesky::unfactored_in(b.factor, sb);
+    let fa = SplitCholesky::unfactored_in(a.factor, sa, a.storage);
+    let fb = SplitCholesky::unfactored_in(b.factor, sb, b.storage);
     let checks = [fa.check(ma), fb.check(mb)];
     if checks.iter().any(Result::is_err) {
         return checks;
@@ -695,6 +759,8 @@ impl SplitAnalysis {
 struct HalfFactor<T: FactorScalar> {
     values: Vec<f64>,
     chol: Option<Cholesky<T>>,
+    /// The buffers of the first factorisation, if allocated ahead ([`Storage`]).
+    storage: Option<FactorStorage<T>>,
     /// $M_i$, |S|×|S| lower triangular.
     trail: Mat<T>,
     /// $M_i M_i^\top$ (lower triangle).
@@ -754,10 +820,15 @@ fn factored<T: FactorScalar>(
 }
 
 impl<T: FactorScalar> HalfFactor<T> {
-    fn new(ns: usize) -> Self {
+    fn new(ns: usize, storage: Option<HalfStorage<T>>) -> Self {
+        let (values, storage) = match storage {
+            Some(HalfStorage { factor, values }) => (values, Some(factor)),
+            None => (Vec::new(), None),
+        };
         HalfFactor {
-            values: Vec::new(),
+            values,
             chol: None,
+            storage,
             trail: Mat::zeros(ns, ns),
             update: Mat::zeros(ns, ns),
         }
@@ -771,7 +842,14 @@ impl<T: FactorScalar> HalfFactor<T> {
         let k = SparseColMatRef::new(h.pattern.as_ref(), &self.values);
         let r = match &mut self.chol {
             Some(c) => c.refactor_analysed(k),
-            None => Cholesky::<T>::factor_in(&h.symbolic, k).map(|c| self.chol = Some(c)),
+            None => {
+                let storage = match self.storage.take() {
+                    Some(storage) => storage,
+                    None => FactorStorage::new(&h.symbolic)?,
+                };
+                Cholesky::<T>::factor_in_storage(&h.symbolic, storage, k)
+                    .map(|c| self.chol = Some(c))
+            }
         };
         r.map_err(|e| match e {
             SolveError::NotPositiveDefinite { column } if column < h.len => {
@@ -869,11 +947,15 @@ impl<T: FactorScalar> HalfFactor<T> {
 }
 
 impl<T: FactorScalar> SplitCholesky<T> {
-    fn unfactored(analysis: &Arc<SplitAnalysis>) -> Self {
+    fn unfactored(analysis: &Arc<SplitAnalysis>, storage: Option<[HalfStorage<T>; 2]>) -> Self {
         let ns = analysis.sizes[2];
+        let [s0, s1] = match storage {
+            Some([a, b]) => [Some(a), Some(b)],
+            None => [None, None],
+        };
         SplitCholesky {
             analysis: analysis.clone(),
-            halves: [HalfFactor::new(ns), HalfFactor::new(ns)],
+            halves: [HalfFactor::new(ns, s0), HalfFactor::new(ns, s1)],
             schur: Mat::zeros(ns, ns),
             failed: None,
         }
@@ -883,9 +965,14 @@ impl<T: FactorScalar> SplitCholesky<T> {
     fn unfactored_in<'a>(
         slot: &'a mut Option<Factor<T>>,
         analysis: &Arc<SplitAnalysis>,
+        storage: Option<Storage<T>>,
     ) -> &'a mut Self {
         if !matches!(slot, Some(Factor::Split(_))) {
-            *slot = Some(Factor::Split(Box::new(Self::unfactored(analysis))));
+            let halves = match storage {
+                Some(Storage::Split(h)) => Some(*h),
+                _ => None,
+            };
+            *slot = Some(Factor::Split(Box::new(Self::unfactored(analysis, halves))));
         }
         match slot {
             Some(Factor::Split(f)) => f,
@@ -895,9 +982,10 @@ impl<T: FactorScalar> SplitCholesky<T> {
 
     fn factor(
         analysis: &Arc<SplitAnalysis>,
+        storage: Option<[HalfStorage<T>; 2]>,
         a: SparseColMatRef<'_, usize, f64>,
     ) -> Result<Self, SolveError> {
-        let mut f = Self::unfactored(analysis);
+        let mut f = Self::unfactored(analysis, storage);
         f.refactor(a)?;
         Ok(f)
     }

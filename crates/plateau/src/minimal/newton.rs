@@ -363,22 +363,59 @@ struct Block<T: FactorScalar> {
     pattern: Arc<SymbolicSparseColMat<usize>>,
     /// The values of the renumbered matrix (`Renumbered::pattern`).
     values: Vec<f64>,
-    symbolic: Analysis,
+    symbolic: Analysis<T>,
     factor: Option<split::Factor<T>>,
 }
 
 /// A block's renumbering and symbolic factorisation, possibly still running on another thread.
-struct Analysis {
+struct Analysis<T: FactorScalar> {
     /// The result once known; `Ok(None)` for a block without DOFs.
     done: Result<Option<Renumbered<split::Analysis>>, SolveError>,
-    running: Option<std::thread::JoinHandle<Result<Renumbered<split::Analysis>, SolveError>>>,
+    running: Option<std::thread::JoinHandle<Result<Prepared<T>, SolveError>>>,
+    /// What the thread prepared besides the analysis, until the first factorisation takes it.
+    storage: Option<split::Storage<T>>,
+    values: Option<Vec<f64>>,
 }
 
-impl Analysis {
+/// The result of a block's analysis on its own thread: the analysis, and the buffers of the
+/// block's values and of its first factorisation, allocated and written there so that the
+/// factorisation does not pay for fresh pages ([`split::Storage`]). On the 200k-vertex catenoid
+/// these are 26 MB of values and 2 × 100 MB of single-precision factor for the tangential block.
+struct Prepared<T: FactorScalar> {
+    analysis: Renumbered<split::Analysis>,
+    storage: Option<split::Storage<T>>,
+    values: Vec<f64>,
+}
+
+impl<T: FactorScalar> Prepared<T> {
+    /// The analysis of `pattern` (as [`analyse`]) with buffers for `n_values` values.
+    fn new(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        options: &CholeskyOptions,
+        cut: Option<Cut>,
+        split_min: Option<usize>,
+        n_values: usize,
+    ) -> Result<Self, SolveError> {
+        let analysis = analyse(pattern, options, cut, split_min)?;
+        // Without them the factorisation allocates its own.
+        let storage = split::Storage::new(&analysis.symbolic).ok();
+        let mut values = Vec::with_capacity(n_values);
+        values.resize(n_values, 0.0);
+        Ok(Prepared {
+            analysis,
+            storage,
+            values,
+        })
+    }
+}
+
+impl<T: FactorScalar> Analysis<T> {
     fn ready(symbolic: Option<Renumbered<split::Analysis>>) -> Self {
         Analysis {
             done: Ok(symbolic),
             running: None,
+            storage: None,
+            values: None,
         }
     }
 
@@ -396,7 +433,10 @@ impl Analysis {
             let r = handle
                 .join()
                 .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-            self.done = r.map(Some);
+            self.done = r.map(|p| {
+                (self.storage, self.values) = (p.storage, Some(p.values));
+                Some(p.analysis)
+            });
         }
         self.done.as_ref().map(Option::as_ref).map_err(Clone::clone)
     }
@@ -497,6 +537,7 @@ impl<T: FactorScalar> Block<T> {
         if let Some((options, cut)) = block.plan(dissected, split_min) {
             let (pattern, on_thread, cut_on_thread) =
                 (Arc::clone(&block.pattern), options.clone(), cut.clone());
+            let n_values = block.values.len();
             // The split analysis runs its halves under `rayon::join`. On this thread it gets a
             // one-thread pool of its own: in the global pool it would wait for a worker, and the
             // workers may be the ones waiting for this thread (`Analysis::get` inside the
@@ -506,20 +547,24 @@ impl<T: FactorScalar> Block<T> {
             let run = move || {
                 let pattern = (*pattern).as_ref();
                 match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
-                    Ok(pool) => {
-                        pool.install(|| analyse(pattern, &on_thread, cut_on_thread, split_min))
-                    }
-                    Err(_) => analyse(pattern, &on_thread, None, None),
+                    Ok(pool) => pool.install(|| {
+                        Prepared::new(pattern, &on_thread, cut_on_thread, split_min, n_values)
+                    }),
+                    Err(_) => Prepared::new(pattern, &on_thread, None, None, n_values),
                 }
             };
             block.symbolic = match std::thread::Builder::new().spawn(run) {
                 Ok(handle) => Analysis {
                     done: Ok(None),
                     running: Some(handle),
+                    storage: None,
+                    values: None,
                 },
                 Err(_) => Analysis {
                     done: analyse((*block.pattern).as_ref(), &options, cut, split_min).map(Some),
                     running: None,
+                    storage: None,
+                    values: None,
                 },
             };
         }
@@ -637,9 +682,13 @@ impl<T: FactorScalar> Block<T> {
         vertices: SymbolicSparseColMatRef<'_, usize>,
         column: impl Fn(usize, usize, usize) -> E,
     ) -> Result<bool, MinimalError> {
-        let Some(analysis) = self.symbolic.get()? else {
+        if self.symbolic.get()?.is_none() {
             return Ok(false);
-        };
+        }
+        if let Some(values) = self.symbolic.values.take() {
+            self.values = values;
+        }
+        let analysis = self.symbolic.known().expect("analysed above");
         let mut out = 0;
         for j in 0..self.k.len() {
             for b in 0..self.k[j] {
@@ -668,11 +717,13 @@ impl<T: FactorScalar> Block<T> {
     /// The factorisation of the assembled values (after [`Block::assemble_with`]); `None` for a
     /// block without DOFs.
     fn job(&mut self) -> Option<split::FactorJob<'_, T>> {
+        let storage = self.symbolic.storage.take();
         let analysis = self.symbolic.known()?;
         Some(split::FactorJob {
             factor: &mut self.factor,
             analysis: &analysis.symbolic,
             matrix: SparseColMatRef::new(analysis.pattern.as_ref(), &self.values),
+            storage,
         })
     }
 
@@ -881,6 +932,9 @@ struct NewtonSystem {
     dissected: Option<Dissection>,
     /// Per vertex: its number of free DOFs (`tangent_basis`).
     dofs: Vec<usize>,
+    /// The Hessian's blocks while they are being allocated (`hessian.blocks` is empty until
+    /// the first [`NewtonSystem::linearise`]).
+    blocks_ahead: Option<std::thread::JoinHandle<Vec<DMat3>>>,
 }
 
 impl NewtonSystem {
@@ -933,9 +987,19 @@ impl NewtonSystem {
             Some(LEVEL_SPLIT_MIN_DOFS),
         )?;
         let nnz = pattern.nnz();
+        // The 3×3 blocks (72 bytes per slot: 101 MB at 200k vertices) are needed from the first
+        // full step on: allocated and written on a thread of their own meanwhile, as the rest
+        // block's buffers are (`Prepared`).
+        let blocks_ahead = std::thread::Builder::new()
+            .spawn(move || vec![DMat3::ZERO; nnz])
+            .ok();
         Ok(NewtonSystem {
             stiffness: vec![0.0; nnz],
-            hessian: AreaHessian::zeroed(pattern),
+            hessian: AreaHessian {
+                pattern,
+                blocks: Vec::new(),
+            },
+            blocks_ahead,
             basis,
             free,
             normal,
@@ -957,6 +1021,13 @@ impl NewtonSystem {
         pos: &Positions,
         iteration: usize,
     ) -> Result<(), MinimalError> {
+        if self.hessian.blocks.is_empty() {
+            let nnz = self.hessian.pattern.nnz();
+            self.hessian.blocks = match self.blocks_ahead.take().map(|h| h.join()) {
+                Some(Ok(blocks)) => blocks,
+                _ => vec![DMat3::ZERO; nnz],
+            };
+        }
         // The Hessian's scatter is sequential: the Laplacian's refill runs beside it.
         let AreaHessian { pattern, blocks } = &mut self.hessian;
         let pattern = &*pattern;
