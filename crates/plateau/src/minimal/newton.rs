@@ -177,7 +177,7 @@ fn triangle_directional_hessian(x: [DVec3; 3], a: [DVec3; 3]) -> Option<[[f64; 3
 /// Indefinite in general; at a fixed vertex its rows are simply not used.
 #[derive(Clone, Debug)]
 pub struct AreaHessian {
-    pattern: P1Pattern,
+    pattern: Arc<P1Pattern>,
     blocks: Vec<DMat3>,
 }
 
@@ -185,7 +185,7 @@ impl AreaHessian {
     fn zeroed(pattern: P1Pattern) -> Self {
         AreaHessian {
             blocks: vec![DMat3::ZERO; pattern.nnz()],
-            pattern,
+            pattern: Arc::new(pattern),
         }
     }
 
@@ -287,6 +287,10 @@ fn fill_blocks(
     )
 }
 
+/// Vertices per parallel task of the per-vertex passes of the Newton system (gathers, scatters
+/// and the products of its conjugate gradients); each vertex's result depends on no chunking.
+const VERTEX_CHUNK: usize = 4096;
+
 /// Faces per batch of [`by_face`]: its buffer stays in the cache.
 const FACE_BATCH: usize = 2048;
 
@@ -359,8 +363,6 @@ struct Block<T: FactorScalar> {
     k: Vec<usize>,
     offset: Vec<usize>,
     n_dofs: usize,
-    /// Shared with the thread of [`Block::new_in_background`].
-    pattern: Arc<SymbolicSparseColMat<usize>>,
     /// The values of the renumbered matrix (`Renumbered::pattern`).
     values: Vec<f64>,
     symbolic: Analysis<T>,
@@ -442,6 +444,32 @@ impl<T: FactorScalar> Analysis<T> {
     }
 }
 
+/// The numbering of [`dof_pattern`] without the pattern: `(offset, number of DOFs, number of
+/// stored entries)`.
+fn dof_layout(
+    vertices: SymbolicSparseColMatRef<'_, usize>,
+    k: &[usize],
+) -> (Vec<usize>, usize, usize) {
+    let n = k.len();
+    let mut offset = vec![0; n];
+    let mut n_dofs = 0;
+    for v in 0..n {
+        offset[v] = n_dofs;
+        n_dofs += k[v];
+    }
+    let mut nnz = 0;
+    for j in 0..n {
+        for &i in vertices.row_idx_of_col_raw(j) {
+            nnz += match i.cmp(&j) {
+                std::cmp::Ordering::Less => 0,
+                std::cmp::Ordering::Equal => k[j] * (k[j] + 1) / 2,
+                std::cmp::Ordering::Greater => k[i] * k[j],
+            };
+        }
+    }
+    (offset, n_dofs, nnz)
+}
+
 /// The lower triangle of a symmetric system with `k[v]` DOFs at vertex v on the vertex adjacency
 /// `vertices` (every pair of DOFs at adjacent or equal vertices coupled), the DOFs of a vertex
 /// numbered consecutively from `offset[v]`; returns `(offset, pattern)`, rows sorted in each
@@ -517,7 +545,8 @@ impl<T: FactorScalar> Block<T> {
     ) -> Result<Self, MinimalError> {
         let mut block = Self::layout(vertices, first, k);
         if let Some((options, cut)) = block.plan(dissected, split_min) {
-            let analysis = analyse((*block.pattern).as_ref(), &options, cut, split_min)?;
+            let (_, pattern) = dof_pattern(vertices, &block.k);
+            let analysis = analyse(pattern.as_ref(), &options, cut, split_min)?;
             block.symbolic = Analysis::ready(Some(analysis));
         }
         Ok(block)
@@ -527,25 +556,30 @@ impl<T: FactorScalar> Block<T> {
     /// factorisation needs it, so that it overlaps with work on the other blocks (or done at
     /// that point if no thread can be started).
     fn new_in_background(
-        vertices: SymbolicSparseColMatRef<'_, usize>,
+        vertices: &Arc<P1Pattern>,
         first: Vec<usize>,
         k: Vec<usize>,
         dissected: Option<&Dissection>,
         split_min: Option<usize>,
     ) -> Self {
-        let mut block = Self::layout(vertices, first, k);
+        let mut block = Self::layout(vertices.symbolic(), first, k);
         if let Some((options, cut)) = block.plan(dissected, split_min) {
-            let (pattern, on_thread, cut_on_thread) =
-                (Arc::clone(&block.pattern), options.clone(), cut.clone());
+            let (adjacency, on_thread, cut_on_thread, k) = (
+                Arc::clone(vertices),
+                options.clone(),
+                cut.clone(),
+                block.k.clone(),
+            );
             let n_values = block.values.len();
-            // The split analysis runs its halves under `rayon::join`. On this thread it gets a
-            // one-thread pool of its own: in the global pool it would wait for a worker, and the
-            // workers may be the ones waiting for this thread (`Analysis::get` inside the
-            // `rayon::join` of `NewtonSystem::factor`), a deadlock with `RAYON_NUM_THREADS=1` or
-            // with concurrent solves. Without a pool it analyses the block whole, which needs no
-            // other thread.
+            // The block's pattern is built there too. The split analysis runs its halves under
+            // `rayon::join`. On this thread it gets a one-thread pool of its own: in the global
+            // pool it would wait for a worker, and the workers may be the ones waiting for this
+            // thread (`Analysis::get` inside the `rayon::join` of `NewtonSystem::factor`), a
+            // deadlock with `RAYON_NUM_THREADS=1` or with concurrent solves. Without a pool it
+            // analyses the block whole, which needs no other thread.
             let run = move || {
-                let pattern = (*pattern).as_ref();
+                let (_, pattern) = dof_pattern(adjacency.symbolic(), &k);
+                let pattern = pattern.as_ref();
                 match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
                     Ok(pool) => pool.install(|| {
                         Prepared::new(pattern, &on_thread, cut_on_thread, split_min, n_values)
@@ -560,12 +594,15 @@ impl<T: FactorScalar> Block<T> {
                     storage: None,
                     values: None,
                 },
-                Err(_) => Analysis {
-                    done: analyse((*block.pattern).as_ref(), &options, cut, split_min).map(Some),
-                    running: None,
-                    storage: None,
-                    values: None,
-                },
+                Err(_) => {
+                    let (_, pattern) = dof_pattern(vertices.symbolic(), &block.k);
+                    Analysis {
+                        done: analyse(pattern.as_ref(), &options, cut, split_min).map(Some),
+                        running: None,
+                        storage: None,
+                        values: None,
+                    }
+                }
             };
         }
         block
@@ -614,15 +651,12 @@ impl<T: FactorScalar> Block<T> {
         first: Vec<usize>,
         k: Vec<usize>,
     ) -> Self {
-        let (offset, pattern) = dof_pattern(vertices, &k);
-        let n_dofs = pattern.nrows();
-        let nnz = pattern.compute_nnz();
+        let (offset, n_dofs, nnz) = dof_layout(vertices, &k);
         Block {
             first,
             k,
             offset,
             n_dofs,
-            pattern: Arc::new(pattern),
             values: vec![0.0; nnz],
             symbolic: Analysis::ready(None),
             factor: None,
@@ -775,22 +809,43 @@ impl<T: FactorScalar> Block<T> {
         Ok(Some(delta))
     }
 
-    /// `out[dof(v, a)] = ⟨frame vector a of v, field[v]⟩`.
+    /// `out[dof(v, a)] = ⟨frame vector a of v, field[v]⟩`, in parallel over chunks of
+    /// [`VERTEX_CHUNK`] vertices.
     fn gather(&self, basis: &[[DVec3; 3]], field: &[DVec3], out: &mut [f64]) {
-        for v in 0..self.k.len() {
-            for a in 0..self.k[v] {
-                out[self.offset[v] + a] = basis[v][self.first[v] + a].dot(field[v]);
-            }
+        // The DOFs of a chunk of vertices are contiguous: split `out` at the chunks' first DOFs.
+        let mut parts = Vec::with_capacity(self.k.len().div_ceil(VERTEX_CHUNK));
+        let mut rest = out;
+        for start in (0..self.k.len()).step_by(VERTEX_CHUNK) {
+            let end = (start + VERTEX_CHUNK).min(self.k.len());
+            let len = (start..end).map(|v| self.k[v]).sum();
+            let (part, tail) = rest.split_at_mut(len);
+            parts.push((start..end, part));
+            rest = tail;
         }
+        parts.into_par_iter().for_each(|(vertices, part)| {
+            let base = self.offset[vertices.start];
+            for v in vertices {
+                for a in 0..self.k[v] {
+                    part[self.offset[v] - base + a] = basis[v][self.first[v] + a].dot(field[v]);
+                }
+            }
+        });
     }
 
-    /// `field[v] += Σ_a x[dof(v, a)] · frame vector a of v`.
+    /// `field[v] += Σ_a x[dof(v, a)] · frame vector a of v`, in parallel over chunks of
+    /// [`VERTEX_CHUNK`] vertices.
     fn scatter_add(&self, basis: &[[DVec3; 3]], x: &[f64], field: &mut [DVec3]) {
-        for v in 0..self.k.len() {
-            for a in 0..self.k[v] {
-                field[v] += x[self.offset[v] + a] * basis[v][self.first[v] + a];
-            }
-        }
+        field
+            .par_chunks_mut(VERTEX_CHUNK)
+            .enumerate()
+            .for_each(|(c, part)| {
+                for (i, f) in part.iter_mut().enumerate() {
+                    let v = c * VERTEX_CHUNK + i;
+                    for a in 0..self.k[v] {
+                        *f += x[self.offset[v] + a] * basis[v][self.first[v] + a];
+                    }
+                }
+            });
     }
 
     /// `x ← K⁻¹ x` to the relative residual `tolerance`, in double precision whatever the
@@ -944,7 +999,7 @@ impl NewtonSystem {
         pos: &Positions,
         ordering: NewtonOrdering,
     ) -> Result<Self, MinimalError> {
-        let pattern = P1Pattern::new(mesh);
+        let pattern = Arc::new(P1Pattern::new(mesh));
         let n = mesh.n_vertices();
         let free: Vec<bool> = conditions.iter().map(|c| *c == Condition::Free).collect();
         let basis = conditions.iter().map(|c| tangent_basis(c).1).collect();
@@ -972,7 +1027,7 @@ impl NewtonSystem {
         // thread, beside the normal steps. Both blocks are split at the dissection's first cut
         // when large (sequential below the split thresholds).
         let rest = Block::new_in_background(
-            vertices,
+            &pattern,
             free.iter().map(|&f| usize::from(f)).collect(),
             rest_k,
             dissected.as_ref(),
@@ -1240,15 +1295,31 @@ impl NewtonSystem {
             d.fill(DVec3::ZERO);
             self.normal.scatter_add(&self.basis, &x[..nn], &mut d);
             self.rest.scatter_add(&self.basis, &x[nn..], &mut d);
-            kd.fill(DVec3::ZERO);
-            for (j, &dj) in d.iter().enumerate() {
-                if dj == DVec3::ZERO {
-                    continue;
-                }
-                for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
-                    kd[i] += op.block(s) * dj;
-                }
-            }
+            // Row j of K d from column j: the pattern is symmetric and the block in slot (i, j)
+            // is exactly the transpose of the one in slot (j, i) (`AreaHessian::fill` adds each
+            // triangle's block and its transpose, the Laplacian is symmetric), so
+            // (K d)_j = Σ_i K_ijᵀ d_i over the column, each row on its own.
+            let d = &d;
+            kd.par_chunks_mut(VERTEX_CHUNK)
+                .enumerate()
+                .for_each(|(c, part)| {
+                    for (jj, out) in part.iter_mut().enumerate() {
+                        let j = c * VERTEX_CHUNK + jj;
+                        let mut sum = DVec3::ZERO;
+                        for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
+                            let di = d[i];
+                            if di != DVec3::ZERO {
+                                let b = op.block(s);
+                                sum += DVec3::new(
+                                    b.x_axis.dot(di),
+                                    b.y_axis.dot(di),
+                                    b.z_axis.dot(di),
+                                );
+                            }
+                        }
+                        *out = sum;
+                    }
+                });
             let (yn, yr) = y.split_at_mut(nn);
             self.normal.gather(&self.basis, &kd, yn);
             self.rest.gather(&self.basis, &kd, yr);
