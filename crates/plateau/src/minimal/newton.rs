@@ -16,8 +16,9 @@
 //! cotan Laplacian's pattern) and a *tangential block* (the rest), which near a minimal surface are
 //! almost uncoupled, while the tangential block is some 10⁴ times softer (area barely changes when
 //! vertices slide along the surface). Newton's phase takes *normal steps* — the normal block alone,
-//! refactored each step in single precision with its solve refined to double, as cheap as a
-//! Pinkall–Polthier step — while the gradient is mostly normal,
+//! factored in single precision with its solve refined to double, as cheap as a
+//! Pinkall–Polthier step, the factor kept for the next normal step while it preconditions that
+//! step's matrix in a few iterations — while the gradient is mostly normal,
 //! then *full steps*: conjugate gradients on the whole system preconditioned by the two blocks'
 //! factorisations, each followed by chord corrections with the same factors (one block-Jacobi step,
 //! then normal steps). The tangential factor is kept from step to step while it preconditions well.
@@ -779,16 +780,22 @@ impl<T: FactorScalar> Block<T> {
     }
 
     /// [`Block::step`] with K⁻¹ applied to the relative residual `tolerance`
-    /// ([`Block::solve_refined`]); `None` where that refinement fails.
+    /// ([`Block::solve_refined`]), with the number of refinement iterations; `None` where that
+    /// refinement fails.
     fn refined_step(
         &self,
         basis: &[[DVec3; 3]],
         g: &VertexData<DVec3>,
         tolerance: f64,
-    ) -> Result<Option<VertexData<DVec3>>, MinimalError> {
-        self.step_with(basis, g, |x| {
-            self.solve_refined(x, tolerance).map(|r| r.is_some())
-        })
+    ) -> Result<Option<(VertexData<DVec3>, usize)>, MinimalError> {
+        let mut iterations = 0;
+        let delta = self.step_with(basis, g, |x| {
+            self.solve_refined(x, tolerance).map(|r| {
+                iterations = r.unwrap_or(0);
+                r.is_some()
+            })
+        })?;
+        Ok(delta.map(|d| (d, iterations)))
     }
 
     /// δ = −F `solve`(Fᵀ g), zero on the DOFs of other blocks; `None` if `solve` returns false.
@@ -974,6 +981,9 @@ struct NewtonSystem {
     rest_current: bool,
     /// The same for the normal block.
     normal_current: bool,
+    /// Whether the normal block's factor, from an earlier normal step, preconditions the next
+    /// normal step's system (instead of a new factorisation; [`KEEP_NORMAL_ITERATIONS`]).
+    normal_kept: bool,
     /// $N_i^\top H_{ij} N_j$ per pattern slot, for normal steps.
     normal_hessian: Vec<f64>,
     /// The whole system in one block (every free DOF), built on first use: far from the minimum,
@@ -1061,6 +1071,7 @@ impl NewtonSystem {
             rest,
             rest_current: false,
             normal_current: false,
+            normal_kept: false,
             normal_hessian: vec![0.0; nnz],
             coupled: None,
             coupled_current: false,
@@ -1123,16 +1134,23 @@ impl NewtonSystem {
         Ok(())
     }
 
-    /// Factors the normal block from [`NewtonSystem::linearise_normal`]'s values at damping
-    /// `mu`; `Ok(false)` if it is not positive definite.
-    fn factor_normal_only(&mut self, mu: f64) -> Result<bool, MinimalError> {
+    /// Assembles the normal block from [`NewtonSystem::linearise_normal`]'s values at damping
+    /// `mu` and, if `refactor`, factors it; `Ok(false)` if it is not positive definite. Without
+    /// `refactor` the last factorisation stays, for [`NewtonSystem::normal_newton_step`] to
+    /// precondition the new matrix with (see [`KEEP_NORMAL_ITERATIONS`]).
+    fn factor_normal_only(&mut self, mu: f64, refactor: bool) -> Result<bool, MinimalError> {
         let (h, l, basis) = (&self.normal_hessian, &self.stiffness, &self.basis);
-        let ok = self
-            .normal
-            .factor_with(self.hessian.pattern.symbolic(), |s, j, _| {
-                move |i: usize, _| h[s] + mu * l[s] * basis[i][0].dot(basis[j][0])
-            })?;
+        let vertices = self.hessian.pattern.symbolic();
+        let entry = |s: usize, j: usize, _| {
+            move |i: usize, _| h[s] + mu * l[s] * basis[i][0].dot(basis[j][0])
+        };
+        if !refactor {
+            self.normal.assemble_with(vertices, entry)?;
+            return Ok(true);
+        }
+        let ok = self.normal.factor_with(vertices, entry)?;
         self.normal_current = ok;
+        self.normal_kept = false;
         Ok(ok)
     }
 
@@ -1190,6 +1208,7 @@ impl NewtonSystem {
         };
         if normal {
             self.normal_current = ok_n;
+            self.normal_kept = false;
         }
         if rest {
             self.rest_current = ok_r;
@@ -1255,7 +1274,7 @@ impl NewtonSystem {
         &self,
         g: &VertexData<DVec3>,
         tolerance: f64,
-    ) -> Result<Option<VertexData<DVec3>>, MinimalError> {
+    ) -> Result<Option<(VertexData<DVec3>, usize)>, MinimalError> {
         self.normal.refined_step(&self.basis, g, tolerance)
     }
 
@@ -1421,6 +1440,16 @@ const COUPLED_CG_ITERATIONS: usize = 24;
 /// single-precision factor counts as failed, like a failed factorisation (more damping). The
 /// catenoid's normal steps need one or two.
 const MAX_REFINEMENTS: usize = 20;
+/// Refinement iterations of a normal step up to which its factor is kept for the next normal
+/// step: that step assembles its own matrix and solves it to its tolerance by conjugate gradients
+/// preconditioned with the kept factor ([`Block::solve_refined`]), so the step is still
+/// Newton's, only its solve is iterative (a kept factor that needs more than
+/// [`MAX_REFINEMENTS`] iterations is replaced at once). The normal block barely changes between
+/// normal steps: on the catenoid problem the first step's factor solves the second and third
+/// steps' systems in 3 iterations each, the fourth's (200k vertices, to a relative residual of
+/// 4e-6) in 6, with the same gradient ratios after each step; a factorisation costs as much as
+/// 5–7 of those iterations.
+const KEEP_NORMAL_ITERATIONS: usize = 4;
 /// Conjugate-gradient iteration cap per full step.
 const MAX_CG_ITERATIONS: usize = 200;
 
@@ -1456,7 +1485,8 @@ enum Stage {
 /// Damped Newton steps on the area until converged, out of iterations, or the line search fails.
 ///
 /// First *normal* steps, $\delta = -N K_{nn}^{-1} N^\top\nabla\operatorname{area}$ with fresh
-/// normals each step (one scalar factorisation each, as cheap as a Pinkall–Polthier step), while
+/// normals each step (one scalar factorisation, as cheap as a Pinkall–Polthier step, or
+/// conjugate gradients preconditioned by the last one: [`KEEP_NORMAL_ITERATIONS`]), while
 /// the gradient is mostly normal; then *full* steps on all free DOFs by conjugate gradients
 /// preconditioned with the normal and the tangential block (see [`NewtonSystem`]), the frames and
 /// the tangential factor kept while they keep the iteration count low. The conjugate-gradient
@@ -1509,8 +1539,9 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
             }
             // A normal step needs the normal block at this surface; a full step refactors a
             // block only when its old factor stopped preconditioning well.
+            let keep = stage == Stage::Normal && sys.normal_kept;
             let factored = if stage == Stage::Normal {
-                sys.factor_normal_only(mu)?
+                sys.factor_normal_only(mu, !keep)?
             } else if *coupled {
                 // The normal block too, for the chord corrections' normal steps.
                 sys.factor_coupled(mu)? && sys.factor(mu, true, false)?
@@ -1530,7 +1561,15 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
                 sys.normal_current = false;
                 let tolerance = normal_tolerance(run.ratio(), run.settings.tolerance);
                 match sys.normal_newton_step(&g, tolerance)? {
-                    Some(delta) => break delta,
+                    Some((delta, iterations)) => {
+                        sys.normal_kept = iterations <= KEEP_NORMAL_ITERATIONS;
+                        break delta;
+                    }
+                    // A kept factor that no longer preconditions: factor this matrix.
+                    None if keep => {
+                        sys.normal_kept = false;
+                        continue;
+                    }
                     // Indefinite in double precision although the single-precision factor
                     // exists, or that factor too inaccurate: damp more, as for a failed
                     // factorisation.
@@ -2375,6 +2414,72 @@ mod tests {
     }
 
     #[test]
+    fn a_kept_normal_factor_gives_the_newton_step_of_the_new_surface() {
+        let (mesh, a) = test_util::grid(6, 5, 0.2, 0.35, 3);
+        let conditions = super::super::pinkall_polthier::boundary_fixed(&mesh, &a);
+        let mut sys = NewtonSystem::new(&mesh, &conditions, &a, NewtonOrdering::Auto).unwrap();
+        let mu = 0.05;
+        sys.set_frames(&mesh, &a).unwrap();
+        sys.linearise_normal(&mesh, &a, 1).unwrap();
+        assert!(sys.factor_normal_only(mu, true).unwrap());
+        // A second surface: the interior bent out of the first.
+        let b: Positions = a
+            .as_slice()
+            .iter()
+            .zip(&conditions)
+            .map(|(p, c)| match c {
+                Condition::Free => *p + DVec3::new(0.0, 0.0, 0.05 * (3.0 * p.x).sin() * p.y),
+                _ => *p,
+            })
+            .collect();
+        sys.set_frames(&mesh, &b).unwrap();
+        sys.linearise_normal(&mesh, &b, 2).unwrap();
+        sys.linearise(&mesh, &b, 2).unwrap();
+        let g = geometry::area_gradient(&mesh, &b);
+        // The exact normal Newton step at the second surface.
+        let nn = sys.normal.n_dofs;
+        let k = dense_system(&sys, mu);
+        let knn = faer::Mat::<f64>::from_fn(nn, nn, |i, j| k[(i, j)]);
+        let mut rhs = vec![0.0; nn];
+        sys.normal.gather(&sys.basis, g.as_slice(), &mut rhs);
+        let x = knn
+            .partial_piv_lu()
+            .solve(&faer::Mat::<f64>::from_fn(nn, 1, |i, _| -rhs[i]));
+        let mut exact = vec![DVec3::ZERO; mesh.n_vertices()];
+        let xs: Vec<f64> = (0..nn).map(|i| x[(i, 0)]).collect();
+        sys.normal.scatter_add(&sys.basis, &xs, &mut exact);
+        let scale = exact.iter().map(|d| d.length()).fold(0.0, f64::max);
+        assert!(scale > 1e-4, "{scale}");
+        let error = |d: &VertexData<DVec3>| {
+            d.as_slice()
+                .iter()
+                .zip(&exact)
+                .map(|(d, e)| (*d - *e).length())
+                .fold(0.0, f64::max)
+                / scale
+        };
+        // Kept: the first surface's factor preconditions the second surface's matrix, which is
+        // solved to the tolerance (several iterations), not just applied (the chord step).
+        assert!(sys.factor_normal_only(mu, false).unwrap());
+        let chord = sys.normal_step(&g).unwrap();
+        assert!(
+            error(&chord) > 1e-4,
+            "the kept factor is the first surface's"
+        );
+        let (kept, kept_iterations) = sys.normal_newton_step(&g, 1e-13).unwrap().unwrap();
+        assert!(error(&kept) < 1e-9, "{}", error(&kept));
+        // Refactored: the same step from the second surface's own factor.
+        assert!(sys.factor_normal_only(mu, true).unwrap());
+        let (fresh, iterations) = sys.normal_newton_step(&g, 1e-13).unwrap().unwrap();
+        assert!(error(&fresh) < 1e-9, "{}", error(&fresh));
+        // Its own factor needs only the refinement of single precision; the kept one more.
+        assert!(
+            kept_iterations > iterations,
+            "{kept_iterations} vs {iterations}"
+        );
+    }
+
+    #[test]
     fn block_preconditioned_full_step_is_the_exact_newton_step() {
         // Conjugate gradients with the two blocks as preconditioner, to a tight tolerance, give
         // the solution of the whole reduced system; the normal step solves the normal block.
@@ -2433,7 +2538,7 @@ mod tests {
         }
         // The normal Newton step solves the normal block alone, refined to double precision
         // from the single-precision factor; the normal chord step is that factor's solve.
-        let normal = sys.normal_newton_step(&g, 1e-14).unwrap().unwrap();
+        let (normal, _) = sys.normal_newton_step(&g, 1e-14).unwrap().unwrap();
         let chord = sys.normal_step(&g).unwrap();
         let knn = faer::Mat::<f64>::from_fn(nn, nn, |i, j| k[(i, j)]);
         let xn = knn
