@@ -28,13 +28,19 @@
 //! chord corrections' block step becomes a chord step with that factor). Each block's sparsity
 //! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
 //! dissection of the vertex graph on large blocks) is computed once per connectivity; the
-//! tangential block's, the larger, runs on a second thread during the normal steps. A block of
-//! 5k DOFs or more is split into two halves factored and solved on two threads
-//! (`linalg::split`), so that the normal steps use both cores too and the full steps balance the
-//! two blocks' work over them; the separator is the nested dissection's first cut, and the
-//! halves keep its order.
+//! tangential block's, the larger, runs on a second thread during the normal steps, which also
+//! allocates and writes that block's values and the buffers of its first factorisation (another
+//! thread does the same for the Hessian's 3×3 blocks): on the benchmark machine a fresh page
+//! costs far more than the factorisation's stores into it (`cholesky::FactorStorage`). A block
+//! of 5k DOFs or more is split into two halves factored and solved on two threads
+//! (`linalg::split`), so that the normal steps use both cores too; in the full steps each thread
+//! factors and solves one half of each block (`split::factor_two`, `split::solve_two`), which
+//! balances the two blocks' different sizes. The separator is the nested dissection's first
+//! cut, and the halves keep its order.
 //! The per-triangle Hessians are computed in parallel and added into the blocks in face order,
-//! so results do not depend on the thread count. The measurements behind the split are in the
+//! and the per-vertex passes (the conjugate gradients' products, gathers, scatters) are
+//! parallel over vertices, each vertex's sum in a fixed order, so results do not depend on the
+//! thread count. The measurements behind the split are in the
 //! docs of the (private) `NewtonSystem`.
 //!
 //! **Mesh quality.** On a fixed connectivity the discrete area need not have a critical point
@@ -1033,9 +1039,10 @@ impl NewtonSystem {
             .map(|(c, &f)| if f { 2 } else { tangent_basis(c).0 })
             .collect();
         // The rest block is first factored at the first full step, after the normal steps:
-        // its analysis (the larger one, two DOFs per free vertex) runs meanwhile on its own
-        // thread, beside the normal steps. Both blocks are split at the dissection's first cut
-        // when large (sequential below the split thresholds).
+        // its analysis (the larger one, two DOFs per free vertex) and its buffers are prepared
+        // meanwhile on its own thread, beside the normal steps (`Prepared`). Both blocks are
+        // split at the dissection's first cut when large (sequential below the split
+        // thresholds).
         let rest = Block::new_in_background(
             &pattern,
             free.iter().map(|&f| usize::from(f)).collect(),
