@@ -384,7 +384,13 @@ struct Analysis<T: FactorScalar> {
     /// What the thread prepared besides the analysis, until the first factorisation takes it.
     storage: Option<split::Storage<T>>,
     values: Option<Vec<f64>>,
+    /// The same buffers being prepared on a thread of their own after an analysis done here
+    /// ([`Block::prepare_in_background`]).
+    ahead: Option<std::thread::JoinHandle<Buffers<T>>>,
 }
+
+/// A block's first factorisation's buffers (if they could be allocated) and its values.
+type Buffers<T> = (Option<split::Storage<T>>, Vec<f64>);
 
 /// The result of a block's analysis on its own thread: the analysis, and the buffers of the
 /// block's values and of its first factorisation, allocated and written there so that the
@@ -425,6 +431,7 @@ impl<T: FactorScalar> Analysis<T> {
             running: None,
             storage: None,
             values: None,
+            ahead: None,
         }
     }
 
@@ -446,6 +453,12 @@ impl<T: FactorScalar> Analysis<T> {
                 (self.storage, self.values) = (p.storage, Some(p.values));
                 Some(p.analysis)
             });
+        }
+        if let Some(handle) = self.ahead.take() {
+            // Without them the factorisation allocates its own.
+            if let Ok((storage, values)) = handle.join() {
+                (self.storage, self.values) = (storage, Some(values));
+            }
         }
         self.done.as_ref().map(Option::as_ref).map_err(Clone::clone)
     }
@@ -559,6 +572,27 @@ impl<T: FactorScalar> Block<T> {
         Ok(block)
     }
 
+    /// Prepares the buffers of the block's values and of its first factorisation on a thread of
+    /// its own (as [`Block::new_in_background`] does with its analysis), for a block analysed
+    /// here whose first factorisation waits for other work meanwhile (the normal block: the
+    /// first normal step's linearisation). A no-op for a block without DOFs, or if no thread
+    /// can be started.
+    fn prepare_in_background(&mut self) {
+        let Some(analysis) = self.symbolic.known() else {
+            return;
+        };
+        let symbolic = analysis.symbolic.clone();
+        let n_values = self.values.len();
+        self.symbolic.ahead = std::thread::Builder::new()
+            .spawn(move || {
+                let storage = split::Storage::new(&symbolic).ok();
+                let mut values = Vec::with_capacity(n_values);
+                values.resize(n_values, 0.0);
+                (storage, values)
+            })
+            .ok();
+    }
+
     /// [`Block::new`] with the symbolic factorisation running on its own thread until the first
     /// factorisation needs it, so that it overlaps with work on the other blocks (or done at
     /// that point if no thread can be started).
@@ -600,6 +634,7 @@ impl<T: FactorScalar> Block<T> {
                     running: Some(handle),
                     storage: None,
                     values: None,
+                    ahead: None,
                 },
                 Err(_) => {
                     let (_, pattern) = dof_pattern(vertices.symbolic(), &block.k);
@@ -608,6 +643,7 @@ impl<T: FactorScalar> Block<T> {
                         running: None,
                         storage: None,
                         values: None,
+                        ahead: None,
                     }
                 }
             };
@@ -1050,14 +1086,16 @@ impl NewtonSystem {
             dissected.as_ref(),
             Some(LEVEL_SPLIT_MIN_DOFS),
         );
-        // The normal steps factor this block alone: split, it keeps both cores busy.
-        let normal = Block::new(
+        // The normal steps factor this block alone: split, it keeps both cores busy. Its
+        // buffers are prepared while the first normal step linearises.
+        let mut normal = Block::new(
             vertices,
             vec![0; n],
             free.iter().map(|&f| usize::from(f)).collect(),
             dissected.as_ref(),
             Some(LEVEL_SPLIT_MIN_DOFS),
         )?;
+        normal.prepare_in_background();
         let nnz = pattern.nnz();
         // The 3×3 blocks (72 bytes per slot: 101 MB at 200k vertices) are needed from the first
         // full step on: allocated and written on a thread of their own meanwhile, as the rest
