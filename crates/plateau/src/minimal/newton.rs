@@ -464,6 +464,17 @@ impl<T: FactorScalar> Analysis<T> {
     }
 }
 
+/// The first DOF of each vertex when vertex v has `k[v]` consecutive DOFs, and their number.
+fn dof_offsets(k: &[usize]) -> (Vec<usize>, usize) {
+    let mut offset = Vec::with_capacity(k.len());
+    let mut n_dofs = 0;
+    for &kv in k {
+        offset.push(n_dofs);
+        n_dofs += kv;
+    }
+    (offset, n_dofs)
+}
+
 /// The numbering of [`dof_pattern`] without the pattern: `(offset, number of DOFs, number of
 /// stored entries)`.
 fn dof_layout(
@@ -471,12 +482,7 @@ fn dof_layout(
     k: &[usize],
 ) -> (Vec<usize>, usize, usize) {
     let n = k.len();
-    let mut offset = vec![0; n];
-    let mut n_dofs = 0;
-    for v in 0..n {
-        offset[v] = n_dofs;
-        n_dofs += k[v];
-    }
+    let (offset, n_dofs) = dof_offsets(k);
     let mut nnz = 0;
     for j in 0..n {
         for &i in vertices.row_idx_of_col_raw(j) {
@@ -499,12 +505,7 @@ pub(crate) fn dof_pattern(
     k: &[usize],
 ) -> (Vec<usize>, SymbolicSparseColMat<usize>) {
     let n = k.len();
-    let mut offset = vec![0; n];
-    let mut n_dofs = 0;
-    for v in 0..n {
-        offset[v] = n_dofs;
-        n_dofs += k[v];
-    }
+    let (offset, n_dofs) = dof_offsets(k);
     let mut col_ptr = vec![0usize];
     let mut row_idx = Vec::new();
     for j in 0..n {
@@ -714,12 +715,8 @@ impl<T: FactorScalar> Block<T> {
         op: Operator<'_>,
         basis: &[[DVec3; 3]],
     ) -> Result<bool, MinimalError> {
-        // Entry (i, a; j, b): frame vector a of i against block (i, j) applied to vector b of j,
-        // the block and its product computed once per slot and column.
-        self.factor_with(vertices, |s, j, b| {
-            let column = op.block(s) * basis[j][b];
-            move |i: usize, a: usize| basis[i][a].dot(column)
-        })
+        let assembled = self.assemble(vertices, op, basis)?;
+        self.factor_assembled(assembled)
     }
 
     /// Assembles the block from `column(slot, j, b)(i, a)`, the matrix entry between frame
@@ -731,11 +728,17 @@ impl<T: FactorScalar> Block<T> {
         vertices: SymbolicSparseColMatRef<'_, usize>,
         column: impl Fn(usize, usize, usize) -> E,
     ) -> Result<bool, MinimalError> {
-        if !self.assemble_with(vertices, column)? {
-            return Ok(true);
+        let assembled = self.assemble_with(vertices, column)?;
+        self.factor_assembled(assembled)
+    }
+
+    /// Factors the values just assembled (`assembled`: whether the block has DOFs; one without
+    /// counts as factored).
+    fn factor_assembled(&mut self, assembled: bool) -> Result<bool, MinimalError> {
+        match self.job() {
+            Some(job) if assembled => factor_outcome(job.run()),
+            _ => Ok(true),
         }
-        let job = self.job().expect("assembled");
-        factor_outcome(job.run())
     }
 
     /// [`Block::factor`]'s assembly without the factorisation; `Ok(false)` for a block without
@@ -746,6 +749,8 @@ impl<T: FactorScalar> Block<T> {
         op: Operator<'_>,
         basis: &[[DVec3; 3]],
     ) -> Result<bool, MinimalError> {
+        // Entry (i, a; j, b): frame vector a of i against block (i, j) applied to vector b of j,
+        // the block and its product computed once per slot and column.
         self.assemble_with(vertices, |s, j, b| {
             let column = op.block(s) * basis[j][b];
             move |i: usize, a: usize| basis[i][a].dot(column)
