@@ -491,10 +491,9 @@ pub fn morse_index(
     let pivot_ratio = ldlt.pivot_ratio();
 
     // A shift just below the spectrum, by bisection on Cholesky factorisations of H − σM (the
-    // unconstrained spectrum, which the constrained one interlaces from above), from 0 when the
-    // factorisation above shows H positive definite.
-    let definite = (ldlt.inertia().negative == 0).then_some(&ldlt);
-    let sigma = shift_below_spectrum(&h, &mass, &symbolic, definite)?;
+    // unconstrained spectrum, which the constrained one interlaces from above), bracketed with
+    // the help of the factorisation above.
+    let sigma = shift_below_spectrum(&h, &mass, &symbolic, Some(&ldlt))?;
     let k = options.k.min(m.saturating_sub(constraints.len()).max(1));
     let eig = eigs_shift_invert(
         h.as_ref(),
@@ -529,17 +528,33 @@ const INVERSE_ITERATIONS: usize = 12;
 /// Rayleigh quotient of the constant vector from above, and bisection on whether the Cholesky
 /// factorisation of $H - \sigma M$ succeeds (exactly when σ < λ_min) narrows it.
 ///
-/// With `definite`, the $LDL^\top$ factorisation of H with no negative pivot (H is positive
-/// definite, so λ_min > 0), the bracket starts at 0 instead, its top is the Rayleigh quotient
-/// after [`INVERSE_ITERATIONS`] inverse iterations with that factorisation, and σ = 0.96 × that
-/// top is tried first: on the converged 200k-vertex catenoid the bracket from Gershgorin's bound
-/// took 12 Cholesky factorisations, this one 1.
+/// With `ldlt`, the $LDL^\top$ factorisation of H, its inertia starts the bracket instead:
+/// - No negative pivot (H is positive definite, so λ_min > 0): the bracket starts at 0, its top
+///   is the Rayleigh quotient after [`INVERSE_ITERATIONS`] inverse iterations with that
+///   factorisation, and σ = 0.96 × that top is tried first. On the converged 200k-vertex
+///   catenoid the bracket from Gershgorin's bound took 12 Cholesky factorisations, this one 1.
+/// - A negative pivot (λ_min < 0, as on a constant-mean-curvature sphere, whose constant normal
+///   variation lowers area − λ vol): the top is the smaller of 0 and the constant vector's
+///   Rayleigh quotient, σ = 1.04 × that top is tried first, and then σ goes down from it in
+///   steps that double, the first as large as the top. On the relaxed cube at n = 64 (a sphere
+///   of volume 1, 24.6k vertices) Gershgorin's bound −8631 against λ_min ≈ −5.3 took 16
+///   factorisations.
 fn shift_below_spectrum(
     h: &SparseColMat<usize, f64>,
     mass: &[f64],
     symbolic: &SymbolicCholesky,
-    definite: Option<&Ldlt>,
+    ldlt: Option<&Ldlt>,
 ) -> Result<f64, crate::Error> {
+    shift_search(h, mass, symbolic, ldlt).map(|(sigma, _)| sigma)
+}
+
+/// [`shift_below_spectrum`] with the number of Cholesky factorisations it took.
+fn shift_search(
+    h: &SparseColMat<usize, f64>,
+    mass: &[f64],
+    symbolic: &SymbolicCholesky,
+    ldlt: Option<&Ldlt>,
+) -> Result<(f64, usize), crate::Error> {
     let n = mass.len();
     let mut radius = vec![0.0; n];
     let mut diag = vec![0.0; n];
@@ -588,7 +603,9 @@ fn shift_below_spectrum(
         })
         .collect();
     let mut shifted = h.clone();
-    let spd = |sigma: f64, shifted: &mut SparseColMat<usize, f64>| -> bool {
+    let mut factorisations = 0;
+    let mut spd = |sigma: f64, shifted: &mut SparseColMat<usize, f64>| -> bool {
+        factorisations += 1;
         let vals = shifted.val_mut();
         vals.copy_from_slice(h.val());
         for j in 0..n {
@@ -596,16 +613,43 @@ fn shift_below_spectrum(
         }
         Cholesky::factor(symbolic, shifted.as_ref()).is_ok()
     };
-    if let Some(f) = definite {
-        lo = 0.0;
-        hi = hi.min(inverse_iteration_bound(h, mass, f)?);
-        let first = 0.96 * hi;
-        if first > lo && spd(first, &mut shifted) {
-            lo = first;
+    match ldlt {
+        Some(f) if f.inertia().negative == 0 => {
+            lo = 0.0;
+            hi = hi.min(inverse_iteration_bound(h, mass, f)?);
+            let first = 0.96 * hi;
+            if first > lo && spd(first, &mut shifted) {
+                lo = first;
+            }
         }
-    } else if !spd(lo, &mut shifted) {
-        // Gershgorin's bound guarantees this; round-off on an extreme mesh could defeat it.
-        lo -= scale;
+        Some(_) => {
+            // λ_min < 0: from the top down, keeping `hi` at a σ that is not below λ_min.
+            hi = hi.min(0.0);
+            let mut step = hi.abs().max(1e-3 * scale);
+            let mut sigma = if hi < 0.0 { 1.04 * hi } else { hi - step };
+            loop {
+                if sigma <= lo {
+                    if !spd(lo, &mut shifted) {
+                        lo -= scale;
+                    }
+                    break;
+                }
+                if spd(sigma, &mut shifted) {
+                    lo = sigma;
+                    break;
+                }
+                hi = sigma;
+                sigma = hi - step;
+                step *= 2.0;
+            }
+        }
+        None => {
+            if !spd(lo, &mut shifted) {
+                // Gershgorin's bound guarantees this; round-off on an extreme mesh could defeat
+                // it.
+                lo -= scale;
+            }
+        }
     }
     for _ in 0..60 {
         let width = hi - lo;
@@ -619,7 +663,7 @@ fn shift_below_spectrum(
             hi = mid;
         }
     }
-    Ok(lo - (hi - lo).max(1e-6 * scale))
+    Ok((lo - (hi - lo).max(1e-6 * scale), factorisations))
 }
 
 /// The Rayleigh quotient $x^\top H x / x^\top M x$ (an upper bound of λ_min) after
@@ -697,6 +741,55 @@ mod tests {
         );
         let without = shift_below_spectrum(&h, &mass, &symbolic, None).unwrap();
         assert!(without < lambda_min, "{without} against {lambda_min}");
+    }
+
+    #[test]
+    fn an_indefinite_hessian_gets_its_shift_from_the_top_down_in_few_factorisations() {
+        // H = T − 2M for the path Laplacian T = tridiag(−1, 2, −1) of order 60 with masses
+        // alternating 0.5 and 0.005: λ_min(H, M) = λ_min(T, M) − 2 < 0, while Gershgorin's
+        // bound on M^{-1/2} H M^{-1/2} is about −38 (the light rows' radii are 1/√(0.5·0.005)).
+        let n = 60;
+        let mass: Vec<f64> = (0..n)
+            .map(|i| if i % 2 == 0 { 0.5 } else { 0.005 })
+            .collect();
+        let mut triplets = Vec::new();
+        for (i, m) in mass.iter().enumerate() {
+            triplets.push(faer::sparse::Triplet::new(i, i, 2.0 - 2.0 * m));
+            if i + 1 < n {
+                triplets.push(faer::sparse::Triplet::new(i + 1, i, -1.0));
+            }
+        }
+        let h = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).unwrap();
+        // λ_min from the dense symmetric M^{-1/2} H M^{-1/2}.
+        let dense = faer::Mat::<f64>::from_fn(n, n, |i, j| {
+            let v = if i == j {
+                2.0 - 2.0 * mass[i]
+            } else if i.abs_diff(j) == 1 {
+                -1.0
+            } else {
+                0.0
+            };
+            v / (mass[i] * mass[j]).sqrt()
+        });
+        let lambda_min = dense
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .unwrap()
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        assert!(lambda_min < -1.0, "{lambda_min}");
+        let symbolic = SymbolicCholesky::new(h.symbolic(), &CholeskyOptions::default()).unwrap();
+        let ldlt = Ldlt::factor(&symbolic, h.as_ref()).unwrap();
+        assert!(ldlt.inertia().negative > 0);
+        // With the inertia: below λ_min, within 10% of it, in a handful of factorisations;
+        // from Gershgorin's bound: also below, in more.
+        let (with, fewer) = shift_search(&h, &mass, &symbolic, Some(&ldlt)).unwrap();
+        assert!(
+            with < lambda_min && with > lambda_min - 0.1 * lambda_min.abs(),
+            "{with} against {lambda_min}"
+        );
+        let (without, more) = shift_search(&h, &mass, &symbolic, None).unwrap();
+        assert!(without < lambda_min, "{without} against {lambda_min}");
+        assert!(fewer <= 8 && fewer < more, "{fewer} against {more}");
     }
 
     #[test]
