@@ -538,7 +538,7 @@ const INVERSE_ITERATIONS: usize = 12;
 ///   Rayleigh quotient, σ = 1.04 × that top is tried first, and then σ goes down from it in
 ///   steps that double, the first as large as the top. On the relaxed cube at n = 64 (a sphere
 ///   of volume 1, 24.6k vertices) Gershgorin's bound −8631 against λ_min ≈ −5.3 took 16
-///   factorisations.
+///   factorisations, this one 1.
 fn shift_below_spectrum(
     h: &SparseColMat<usize, f64>,
     mass: &[f64],
