@@ -854,8 +854,9 @@ fn advise_huge_pages<T>(v: &Vec<T>) {
     let _ = v;
 }
 
-/// `len` zeros, or [`SolveError::OutOfMemory`] instead of an abort.
-fn zeroed<T: Copy + Default>(len: usize) -> Result<Vec<T>, SolveError> {
+/// `len` zeros, written (so that their pages are mapped) and with huge pages advised for large
+/// buffers, or [`SolveError::OutOfMemory`] instead of an abort.
+pub(crate) fn zeroed<T: Copy + Default>(len: usize) -> Result<Vec<T>, SolveError> {
     let mut values = Vec::new();
     values
         .try_reserve_exact(len)

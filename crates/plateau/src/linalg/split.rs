@@ -45,7 +45,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRe
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Spec};
 
 use super::cholesky::{
-    amd_order, inverse_permutation, Cholesky, CholeskyOptions, FactorScalar, FactorStorage,
+    amd_order, inverse_permutation, zeroed, Cholesky, CholeskyOptions, FactorScalar, FactorStorage,
     Renumbered, SymbolicCholesky, SymmetricOrdering,
 };
 use super::{check_rhs, square, symmetric_adjacency, SolveError};
@@ -343,14 +343,9 @@ impl<T: FactorScalar> Storage<T> {
             Analysis::Whole(s) => Storage::Whole(FactorStorage::new(s)?),
             Analysis::Split(a) => {
                 let half = |h: &HalfAnalysis| -> Result<HalfStorage<T>, SolveError> {
-                    let mut values = Vec::new();
-                    values
-                        .try_reserve_exact(h.src.len())
-                        .map_err(|_| SolveError::OutOfMemory)?;
-                    values.resize(h.src.len(), 0.0);
                     Ok(HalfStorage {
                         factor: FactorStorage::new(&h.symbolic)?,
-                        values,
+                        values: zeroed(h.src.len())?,
                     })
                 };
                 Storage::Split(Box::new([half(&a.halves[0])?, half(&a.halves[1])?]))

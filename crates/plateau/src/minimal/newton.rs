@@ -389,17 +389,30 @@ struct Analysis<T: FactorScalar> {
     ahead: Option<std::thread::JoinHandle<Buffers<T>>>,
 }
 
-/// A block's first factorisation's buffers (if they could be allocated) and its values.
-type Buffers<T> = (Option<split::Storage<T>>, Vec<f64>);
+/// The buffers of a block's values and of its first factorisation, allocated and written on
+/// another thread so that the factorisation does not pay for fresh pages ([`split::Storage`]).
+/// On the 200k-vertex catenoid these are 26 MB of values and 2 × 100 MB of single-precision
+/// factor for the tangential block.
+struct Buffers<T: FactorScalar> {
+    storage: Option<split::Storage<T>>,
+    values: Option<Vec<f64>>,
+}
 
-/// The result of a block's analysis on its own thread: the analysis, and the buffers of the
-/// block's values and of its first factorisation, allocated and written there so that the
-/// factorisation does not pay for fresh pages ([`split::Storage`]). On the 200k-vertex catenoid
-/// these are 26 MB of values and 2 × 100 MB of single-precision factor for the tangential block.
+impl<T: FactorScalar> Buffers<T> {
+    /// The buffers of a factorisation on `symbolic` of `n_values` values; where one cannot be
+    /// allocated, the factorisation allocates its own.
+    fn new(symbolic: &split::Analysis, n_values: usize) -> Self {
+        Buffers {
+            storage: split::Storage::new(symbolic).ok(),
+            values: crate::linalg::cholesky::zeroed(n_values).ok(),
+        }
+    }
+}
+
+/// The result of a block's analysis on its own thread: the analysis and its [`Buffers`].
 struct Prepared<T: FactorScalar> {
     analysis: Renumbered<split::Analysis>,
-    storage: Option<split::Storage<T>>,
-    values: Vec<f64>,
+    buffers: Buffers<T>,
 }
 
 impl<T: FactorScalar> Prepared<T> {
@@ -412,15 +425,8 @@ impl<T: FactorScalar> Prepared<T> {
         n_values: usize,
     ) -> Result<Self, SolveError> {
         let analysis = analyse(pattern, options, cut, split_min)?;
-        // Without them the factorisation allocates its own.
-        let storage = split::Storage::new(&analysis.symbolic).ok();
-        let mut values = Vec::with_capacity(n_values);
-        values.resize(n_values, 0.0);
-        Ok(Prepared {
-            analysis,
-            storage,
-            values,
-        })
+        let buffers = Buffers::new(&analysis.symbolic, n_values);
+        Ok(Prepared { analysis, buffers })
     }
 }
 
@@ -450,14 +456,14 @@ impl<T: FactorScalar> Analysis<T> {
                 .join()
                 .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
             self.done = r.map(|p| {
-                (self.storage, self.values) = (p.storage, Some(p.values));
+                (self.storage, self.values) = (p.buffers.storage, p.buffers.values);
                 Some(p.analysis)
             });
         }
         if let Some(handle) = self.ahead.take() {
             // Without them the factorisation allocates its own.
-            if let Ok((storage, values)) = handle.join() {
-                (self.storage, self.values) = (storage, Some(values));
+            if let Ok(b) = handle.join() {
+                (self.storage, self.values) = (b.storage, b.values);
             }
         }
         self.done.as_ref().map(Option::as_ref).map_err(Clone::clone)
@@ -585,12 +591,7 @@ impl<T: FactorScalar> Block<T> {
         let symbolic = analysis.symbolic.clone();
         let n_values = self.values.len();
         self.symbolic.ahead = std::thread::Builder::new()
-            .spawn(move || {
-                let storage = split::Storage::new(&symbolic).ok();
-                let mut values = Vec::with_capacity(n_values);
-                values.resize(n_values, 0.0);
-                (storage, values)
-            })
+            .spawn(move || Buffers::new(&symbolic, n_values))
             .ok();
     }
 
@@ -715,8 +716,8 @@ impl<T: FactorScalar> Block<T> {
         op: Operator<'_>,
         basis: &[[DVec3; 3]],
     ) -> Result<bool, MinimalError> {
-        let assembled = self.assemble(vertices, op, basis)?;
-        self.factor_assembled(assembled)
+        self.assemble(vertices, op, basis)?;
+        self.factor_assembled()
     }
 
     /// Assembles the block from `column(slot, j, b)(i, a)`, the matrix entry between frame
@@ -728,27 +729,22 @@ impl<T: FactorScalar> Block<T> {
         vertices: SymbolicSparseColMatRef<'_, usize>,
         column: impl Fn(usize, usize, usize) -> E,
     ) -> Result<bool, MinimalError> {
-        let assembled = self.assemble_with(vertices, column)?;
-        self.factor_assembled(assembled)
+        self.assemble_with(vertices, column)?;
+        self.factor_assembled()
     }
 
-    /// Factors the values just assembled (`assembled`: whether the block has DOFs; one without
-    /// counts as factored).
-    fn factor_assembled(&mut self, assembled: bool) -> Result<bool, MinimalError> {
-        match self.job() {
-            Some(job) if assembled => factor_outcome(job.run()),
-            _ => Ok(true),
-        }
+    /// Factors the values just assembled (a block without DOFs counts as factored).
+    fn factor_assembled(&mut self) -> Result<bool, MinimalError> {
+        self.job().map_or(Ok(true), |job| factor_outcome(job.run()))
     }
 
-    /// [`Block::factor`]'s assembly without the factorisation; `Ok(false)` for a block without
-    /// DOFs (nothing to factor).
+    /// [`Block::factor`]'s assembly without the factorisation (nothing for a block without DOFs).
     fn assemble(
         &mut self,
         vertices: SymbolicSparseColMatRef<'_, usize>,
         op: Operator<'_>,
         basis: &[[DVec3; 3]],
-    ) -> Result<bool, MinimalError> {
+    ) -> Result<(), MinimalError> {
         // Entry (i, a; j, b): frame vector a of i against block (i, j) applied to vector b of j,
         // the block and its product computed once per slot and column.
         self.assemble_with(vertices, |s, j, b| {
@@ -757,15 +753,15 @@ impl<T: FactorScalar> Block<T> {
         })
     }
 
-    /// Fills the block's values as [`Block::factor_with`] describes and checks them finite;
-    /// `Ok(false)` for a block without DOFs.
+    /// Fills the block's values as [`Block::factor_with`] describes and checks them finite
+    /// (nothing for a block without DOFs).
     fn assemble_with<E: Fn(usize, usize) -> f64>(
         &mut self,
         vertices: SymbolicSparseColMatRef<'_, usize>,
         column: impl Fn(usize, usize, usize) -> E,
-    ) -> Result<bool, MinimalError> {
+    ) -> Result<(), MinimalError> {
         if self.symbolic.get()?.is_none() {
-            return Ok(false);
+            return Ok(());
         }
         if let Some(values) = self.symbolic.values.take() {
             self.values = values;
@@ -793,7 +789,7 @@ impl<T: FactorScalar> Block<T> {
             analysis.pattern.as_ref(),
             &self.values,
         ))?;
-        Ok(true)
+        Ok(())
     }
 
     /// The factorisation of the assembled values (after [`Block::assemble_with`]); `None` for a
@@ -1235,18 +1231,22 @@ impl NewtonSystem {
         };
         let vertices = self.hessian.pattern.symbolic();
         let basis = &self.basis;
+        let assemble = |wanted: bool, block: &mut Block<f32>| {
+            if wanted {
+                block.assemble(vertices, op, basis)
+            } else {
+                Ok(())
+            }
+        };
         let (n, r) = rayon::join(
-            || -> Result<bool, MinimalError> {
-                Ok(normal && self.normal.assemble(vertices, op, basis)?)
-            },
-            || -> Result<bool, MinimalError> {
-                Ok(rest && self.rest.assemble(vertices, op, basis)?)
-            },
+            || assemble(normal, &mut self.normal),
+            || assemble(rest, &mut self.rest),
         );
-        let (n, r) = (n?, r?);
+        n?;
+        r?;
         let (ok_n, ok_r) = match (
-            n.then(|| self.normal.job()).flatten(),
-            r.then(|| self.rest.job()).flatten(),
+            normal.then(|| self.normal.job()).flatten(),
+            rest.then(|| self.rest.job()).flatten(),
         ) {
             (Some(a), Some(b)) => {
                 let [a, b] = split::factor_two(a, b);
