@@ -625,7 +625,7 @@ pub(super) fn flip_rounds(
             let flipped = run.flip()?;
             flips = round < MAX_DESCENT_FLIP_ROUNDS && (round == 0 || flipped > 0);
         }
-        let mesh = run.mesh.clone();
+        let mesh = std::sync::Arc::clone(&run.mesh);
         if let ControlFlow::Break(stop) = body(run, &mesh, flips)? {
             return Ok(stop);
         }

@@ -1549,7 +1549,7 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
     let mut progress = Progress::new(run.ratio());
     let t0 = Instant::now();
     let problem = run.problem;
-    let mesh = &run.mesh.clone();
+    let mesh = &Arc::clone(&run.mesh);
     let mut sys = NewtonSystem::new(
         mesh,
         &problem.conditions,

@@ -16,6 +16,7 @@
 //! numerically.
 
 use std::ops::ControlFlow;
+use std::sync::Arc;
 use std::time::Instant;
 
 use super::mean_curvature::check_positions;
@@ -718,8 +719,9 @@ pub(crate) type Observer<'a> =
 /// The state of a run shared by the two phases.
 pub(crate) struct Run<'a> {
     pub(crate) problem: &'a MinimalProblem,
-    /// The current connectivity (the problem's, or after edge flips).
-    pub(crate) mesh: SurfaceMesh,
+    /// The current connectivity (the problem's, or after edge flips), shared with the phases
+    /// that hold it while they update the run.
+    pub(crate) mesh: Arc<SurfaceMesh>,
     pub(crate) flips: usize,
     pub(crate) settings: &'a MinimalSettings,
     pub(crate) m: Positions,
@@ -768,7 +770,7 @@ impl<'a> Run<'a> {
         let area = geometry::total_area(mesh, &m);
         Ok(Run {
             problem,
-            mesh: mesh.clone(),
+            mesh: Arc::new(mesh.clone()),
             flips: 0,
             settings,
             m,
@@ -880,7 +882,7 @@ impl<'a> Run<'a> {
             return Ok(());
         }
         let t = Instant::now();
-        let mesh = self.mesh.clone();
+        let mesh = Arc::clone(&self.mesh);
         // Split large systems at a nested dissection of the surface the phase starts from.
         let options = crate::linalg::DirichletOptions {
             split_min: Some(crate::linalg::dirichlet::DISSECTION_SPLIT_MIN_UNKNOWNS),
@@ -911,7 +913,7 @@ impl<'a> Run<'a> {
         let out = geometry::delaunay_flips(&self.mesh, &self.m, FLIP_ANGLE_TOLERANCE, usize::MAX)
             .map_err(|e| MinimalError::Flip(e.to_string()))?;
         if out.flips > 0 {
-            self.mesh = out.mesh;
+            self.mesh = Arc::new(out.mesh);
             self.flips += out.flips;
             self.last_map = None;
             self.gradient = geometry::area_gradient(&self.mesh, &self.m);
@@ -958,7 +960,7 @@ impl<'a> Run<'a> {
             last_harmonic_map: self.last_map,
             positions: self.m,
             levels: vec![level],
-            mesh: self.mesh,
+            mesh: Arc::unwrap_or_clone(self.mesh),
             conditions: self.problem.conditions.clone(),
             flips: self.flips,
             opened_triangles: 0,
