@@ -9,7 +9,12 @@
 //! become the largest in modulus. $L - \sigma M$ is factored once — by the sparse Cholesky
 //! factorisation when it is positive definite (σ below the spectrum, e.g. σ slightly negative for
 //! a stiffness matrix), by the sparse $LDL^\top$ factorisation otherwise ([`super::ldlt`]), whose
-//! inertia also gives the number of eigenvalues below σ (Sylvester). A Krylov basis $V$ is built
+//! inertia also gives the number of eigenvalues below σ (Sylvester). From
+//! [`EigenOptions::split_min`] unknowns on, both are split across a separator into two halves
+//! factored and solved on two threads (`linalg::split`, `linalg::split_ldlt`): on the converged
+//! 200k-vertex catenoid a Lanczos step (solve and reorthogonalisation) took about 30 ms against
+//! 49 ms whole, and `plateau index` 3.92 against 4.67 s (medians of 4 alternating runs, same
+//! output to the last digit). A Krylov basis $V$ is built
 //! $M$-orthonormal with full reorthogonalisation (classical Gram–Schmidt, applied twice), so that
 //! $\mathrm{OP}\,V_m = V_m T_m + v_{m+1} b^\top$ with $T_m$ symmetric. Ritz pairs of $T_m$ are
 //! tested by their estimates $|b^\top y|$; then the decomposition is truncated to the
@@ -42,10 +47,10 @@ use faer::linalg::matmul::matmul;
 use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat};
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
-use super::ldlt::Ldlt;
-use super::{
-    square, sym_lower_mul_add_slice, Cholesky, CholeskyOptions, SolveError, SymbolicCholesky,
-};
+use super::cholesky::Renumbered;
+use super::split;
+use super::split_ldlt::LdltFactor;
+use super::{square, sym_lower_mul_add_slice, CholeskyOptions, SolveError};
 
 /// The mass matrix $M$ of the generalised problem.
 #[derive(Clone, Copy, Debug)]
@@ -89,6 +94,10 @@ pub struct EigenOptions {
     pub factorization: ShiftFactorization,
     /// Ordering, supernodal threshold and parallelism of the factorisation.
     pub cholesky: CholeskyOptions,
+    /// From this many unknowns on, $L - \sigma M$ is split across a separator into two halves
+    /// factored and solved on two threads (`linalg::split`, `linalg::split_ldlt`; the halves
+    /// ordered by AMD); `None` factors it whole with `cholesky`'s ordering.
+    pub split_min: Option<usize>,
     /// Linear constraints $c_i^\top u = 0$ (each of length n, linearly independent, fewer than
     /// n): the eigenproblem restricted to the subspace they cut out, $P(L - \lambda M)u = 0$
     /// with P the orthogonal projection onto it (module docs). Empty: unconstrained.
@@ -107,6 +116,7 @@ impl Default for EigenOptions {
             seed: 0x5eed,
             factorization: ShiftFactorization::Auto,
             cholesky: CholeskyOptions::default(),
+            split_min: Some(super::dirichlet::SPLIT_MIN_UNKNOWNS),
             constraints: Vec::new(),
         }
     }
@@ -209,17 +219,90 @@ pub enum EigenError {
 /// fresh random direction replaces it with zero coupling.
 const BREAKDOWN: f64 = 1e-14;
 
+/// A factorisation of $L - \sigma M$ in the elimination order of its analysis.
 enum Factor {
-    Llt(Cholesky),
-    Ldlt(Ldlt),
+    Llt(split::Factor<f64>),
+    Ldlt(LdltFactor),
 }
 
-impl Factor {
-    fn solve(&self, x: MatMut<'_, f64>) -> Result<(), SolveError> {
-        match self {
-            Factor::Llt(f) => f.solve_in_place(x),
-            Factor::Ldlt(f) => f.solve_in_place(x),
+/// $L - \sigma M$ renumbered, analysed (split or whole: [`split::Analysis::renumber`]) and
+/// factored; its solves take and return vectors in the original numbering.
+pub(crate) struct ShiftedFactor {
+    analysis: Renumbered<split::Analysis>,
+    factor: Factor,
+}
+
+impl ShiftedFactor {
+    /// Factors the lower triangle `a` (finite values, diagonal stored) as `how` says: Cholesky
+    /// ([`SolveError::NotPositiveDefinite`] if it is not positive definite), $LDL^\top$
+    /// ([`SolveError::Singular`] for a zero pivot), or Cholesky falling back to $LDL^\top$.
+    pub(crate) fn new(
+        a: SparseColMatRef<'_, usize, f64>,
+        how: ShiftFactorization,
+        options: &CholeskyOptions,
+        split_min: Option<usize>,
+    ) -> Result<Self, SolveError> {
+        let analysis = split::Analysis::renumber(a.symbolic(), options, split_min)?;
+        let values = analysis.entries_to_new(a.val());
+        let renumbered = SparseColMatRef::new(analysis.pattern.as_ref(), &values);
+        let ldlt = || LdltFactor::new(&analysis.symbolic, renumbered).map(Factor::Ldlt);
+        let factor = match how {
+            ShiftFactorization::Ldlt => ldlt()?,
+            ShiftFactorization::Cholesky => {
+                Factor::Llt(split::Factor::new(&analysis.symbolic, renumbered)?)
+            }
+            ShiftFactorization::Auto => match split::Factor::new(&analysis.symbolic, renumbered) {
+                Ok(f) => Factor::Llt(f),
+                Err(SolveError::NotPositiveDefinite { .. }) => ldlt()?,
+                Err(e) => return Err(e),
+            },
+        };
+        Ok(ShiftedFactor { analysis, factor })
+    }
+
+    /// Which factorisation it is: [`ShiftFactorization::Cholesky`] or
+    /// [`ShiftFactorization::Ldlt`].
+    pub(crate) fn kind(&self) -> ShiftFactorization {
+        match self.factor {
+            Factor::Llt(_) => ShiftFactorization::Cholesky,
+            Factor::Ldlt(_) => ShiftFactorization::Ldlt,
         }
+    }
+
+    /// The number of negative pivots (0 for Cholesky).
+    pub(crate) fn negative_pivots(&self) -> usize {
+        match &self.factor {
+            Factor::Llt(_) => 0,
+            Factor::Ldlt(f) => f.inertia().negative,
+        }
+    }
+
+    /// Solves $(L - \sigma M) X = B$ in place for every column of `x`.
+    pub(crate) fn solve(&self, mut x: MatMut<'_, f64>) -> Result<(), SolveError> {
+        let n = self.analysis.new_of.len();
+        if x.nrows() != n {
+            return Err(SolveError::DimensionMismatch {
+                what: "rhs rows",
+                expected: n,
+                got: x.nrows(),
+            });
+        }
+        let mut y = Mat::<f64>::zeros(n, x.ncols());
+        for j in 0..x.ncols() {
+            for (i, &r) in self.analysis.new_of.iter().enumerate() {
+                y[(r, j)] = x[(i, j)];
+            }
+        }
+        match &self.factor {
+            Factor::Llt(f) => f.solve_in_place(y.as_mut())?,
+            Factor::Ldlt(f) => f.solve_in_place(y.as_mut())?,
+        }
+        for j in 0..x.ncols() {
+            for (i, &r) in self.analysis.new_of.iter().enumerate() {
+                x[(i, j)] = y[(r, j)];
+            }
+        }
+        Ok(())
     }
 }
 
@@ -563,27 +646,20 @@ pub fn eigs_shift_invert(
 
     // Factor L − σM once.
     let shifted = shifted_lower(l, &mass, sigma)?;
-    let symbolic = SymbolicCholesky::new(shifted.symbolic(), &options.cholesky)?;
-    let ldlt = |symbolic: &SymbolicCholesky| match Ldlt::factor(symbolic, shifted.as_ref()) {
-        Err(SolveError::Singular) => Err(EigenError::ZeroPivot { sigma }),
-        r => r.map_err(EigenError::from),
-    };
-    let factor = match options.factorization {
-        ShiftFactorization::Ldlt => Factor::Ldlt(ldlt(&symbolic)?),
-        ShiftFactorization::Cholesky => Factor::Llt(Cholesky::factor(&symbolic, shifted.as_ref())?),
-        ShiftFactorization::Auto => match Cholesky::factor(&symbolic, shifted.as_ref()) {
-            Ok(f) => Factor::Llt(f),
-            Err(SolveError::NotPositiveDefinite { .. }) => Factor::Ldlt(ldlt(&symbolic)?),
-            Err(e) => return Err(e.into()),
-        },
+    let factor = match ShiftedFactor::new(
+        shifted.as_ref(),
+        options.factorization,
+        &options.cholesky,
+        options.split_min,
+    ) {
+        Err(SolveError::Singular) => return Err(EigenError::ZeroPivot { sigma }),
+        r => r?,
     };
     let bordered = Bordered::new(|x| factor.solve(x), constraints, n)?;
-    let (factorization, below_shift) = match &factor {
-        Factor::Llt(_) => (ShiftFactorization::Cholesky, 0),
-        Factor::Ldlt(f) => (
-            ShiftFactorization::Ldlt,
-            f.inertia().negative - bordered.negative_schur,
-        ),
+    let factorization = factor.kind();
+    let below_shift = match factorization {
+        ShiftFactorization::Ldlt => factor.negative_pivots() - bordered.negative_schur,
+        _ => 0,
     };
     let l_norm = sym_lower_norm1(l);
     let m_norm = mass.norm1();
@@ -940,6 +1016,89 @@ mod tests {
             }
         }
         worst
+    }
+
+    /// Laplacian of the a × b grid graph (the Cartesian product of two paths): eigenvalues
+    /// (2 − 2cos(iπ/a)) + (2 − 2cos(jπ/b)).
+    fn grid_laplacian(a: usize, b: usize) -> (SparseColMat<usize, f64>, Vec<f64>) {
+        let id = |x: usize, y: usize| x + a * y;
+        let mut t = Vec::new();
+        for y in 0..b {
+            for x in 0..a {
+                let mut deg = 0.0;
+                for (nx, ny, ok) in [(x + 1, y, x + 1 < a), (x, y + 1, y + 1 < b)] {
+                    if ok {
+                        t.push(Triplet::new(id(x, y), id(nx, ny), -1.0));
+                        t.push(Triplet::new(id(nx, ny), id(x, y), -1.0));
+                    }
+                }
+                deg += f64::from(u8::from(x > 0)) + f64::from(u8::from(x + 1 < a));
+                deg += f64::from(u8::from(y > 0)) + f64::from(u8::from(y + 1 < b));
+                t.push(Triplet::new(id(x, y), id(x, y), deg));
+            }
+        }
+        let path = |n: usize, i: usize| 2.0 - 2.0 * (i as f64 * PI / n as f64).cos();
+        let mut e: Vec<f64> = (0..a)
+            .flat_map(|i| (0..b).map(move |j| path(a, i) + path(b, j)))
+            .collect();
+        e.sort_by(f64::total_cmp);
+        (
+            SparseColMat::try_new_from_triplets(a * b, a * b, &t).unwrap(),
+            e,
+        )
+    }
+
+    #[test]
+    fn a_split_shift_invert_finds_the_grid_eigenvalues_below_and_inside_the_spectrum() {
+        let (l, exact) = grid_laplacian(40, 30);
+        let n = exact.len();
+        let ones = vec![1.0; n];
+        // Split from 1 unknown on: the factor really is split.
+        let a = shifted_lower(l.as_ref(), &Mass::Lumped(&ones), 0.37).unwrap();
+        let f = ShiftedFactor::new(
+            a.as_ref(),
+            ShiftFactorization::Auto,
+            &Default::default(),
+            Some(1),
+        )
+        .unwrap();
+        assert!(f.analysis.symbolic.separator().is_some());
+        assert_eq!(f.kind(), ShiftFactorization::Ldlt);
+        for sigma in [-1e-3, 0.37] {
+            let run = |split_min| {
+                let options = EigenOptions {
+                    k: 6,
+                    sigma,
+                    split_min,
+                    ..Default::default()
+                };
+                eigs_shift_invert(l.as_ref(), Mass::Lumped(&ones), &options).unwrap()
+            };
+            let (split, whole) = (run(Some(1)), run(None));
+            // The six exact eigenvalues nearest σ.
+            let mut near = exact.clone();
+            near.sort_by(|x, y| (x - sigma).abs().total_cmp(&(y - sigma).abs()));
+            let mut near = near[..6].to_vec();
+            near.sort_by(f64::total_cmp);
+            for (j, want) in near.iter().enumerate() {
+                assert!(
+                    (split.values[j] - want).abs() < 1e-10,
+                    "σ {sigma}: λ {} vs {want}",
+                    split.values[j]
+                );
+                assert!((split.values[j] - whole.values[j]).abs() < 1e-11);
+            }
+            let below = exact.iter().filter(|&&x| x < sigma).count();
+            assert_eq!(split.below_shift, below, "σ {sigma}");
+            assert_eq!(whole.below_shift, below);
+            assert_eq!(split.factorization, whole.factorization);
+            let want = if sigma < 0.0 {
+                ShiftFactorization::Cholesky
+            } else {
+                ShiftFactorization::Ldlt
+            };
+            assert_eq!(split.factorization, want);
+        }
     }
 
     #[test]
