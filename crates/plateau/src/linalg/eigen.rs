@@ -227,7 +227,7 @@ enum Factor {
 
 /// $L - \sigma M$ renumbered, analysed (split or whole: [`split::Analysis::renumber`]) and
 /// factored; its solves take and return vectors in the original numbering.
-pub(crate) struct ShiftedFactor {
+struct ShiftedFactor {
     analysis: Renumbered<split::Analysis>,
     factor: Factor,
 }
@@ -236,7 +236,7 @@ impl ShiftedFactor {
     /// Factors the lower triangle `a` (finite values, diagonal stored) as `how` says: Cholesky
     /// ([`SolveError::NotPositiveDefinite`] if it is not positive definite), $LDL^\top$
     /// ([`SolveError::Singular`] for a zero pivot), or Cholesky falling back to $LDL^\top$.
-    pub(crate) fn new(
+    fn new(
         a: SparseColMatRef<'_, usize, f64>,
         how: ShiftFactorization,
         options: &CholeskyOptions,
@@ -262,7 +262,7 @@ impl ShiftedFactor {
 
     /// Which factorisation it is: [`ShiftFactorization::Cholesky`] or
     /// [`ShiftFactorization::Ldlt`].
-    pub(crate) fn kind(&self) -> ShiftFactorization {
+    fn kind(&self) -> ShiftFactorization {
         match self.factor {
             Factor::Llt(_) => ShiftFactorization::Cholesky,
             Factor::Ldlt(_) => ShiftFactorization::Ldlt,
@@ -270,7 +270,7 @@ impl ShiftedFactor {
     }
 
     /// The number of negative pivots (0 for Cholesky).
-    pub(crate) fn negative_pivots(&self) -> usize {
+    fn negative_pivots(&self) -> usize {
         match &self.factor {
             Factor::Llt(_) => 0,
             Factor::Ldlt(f) => f.inertia().negative,
@@ -278,7 +278,7 @@ impl ShiftedFactor {
     }
 
     /// Solves $(L - \sigma M) X = B$ in place for every column of `x`.
-    pub(crate) fn solve(&self, mut x: MatMut<'_, f64>) -> Result<(), SolveError> {
+    fn solve(&self, mut x: MatMut<'_, f64>) -> Result<(), SolveError> {
         let n = self.analysis.new_of.len();
         if x.nrows() != n {
             return Err(SolveError::DimensionMismatch {
