@@ -419,6 +419,25 @@ fn bad_input_gives_errors() {
     // The top-level error wraps the module error.
     let top: plateau::Error = solve_minimal(&p, &bad).unwrap_err().into();
     assert!(top.to_string().contains("tolerance"));
+    // A damping above the largest one Newton tries would end it before its first step; the
+    // largest one itself is accepted.
+    let damping = |initial_damping| {
+        solve_minimal(
+            &p,
+            &MinimalSettings {
+                initial_damping,
+                ..Default::default()
+            },
+        )
+    };
+    assert!(matches!(
+        damping(2e8),
+        Err(MinimalError::InvalidSetting {
+            name: "initial_damping",
+            ..
+        })
+    ));
+    assert!(damping(1e8).is_ok());
 }
 
 #[test]

@@ -44,10 +44,13 @@
 //! $U^\top M U = I$.
 
 use faer::linalg::matmul::matmul;
-use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat};
+use std::sync::Arc;
+
+use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
 use super::cholesky::Renumbered;
+use super::nested_dissection::dissection;
 use super::split;
 use super::split_ldlt::LdltFactor;
 use super::{square, sym_lower_mul_add_slice, CholeskyOptions, SolveError};
@@ -225,39 +228,120 @@ enum Factor {
     Ldlt(LdltFactor),
 }
 
-/// $L - \sigma M$ renumbered, analysed (split or whole: [`split::Analysis::renumber`]) and
-/// factored; its solves take and return vectors in the original numbering.
-struct ShiftedFactor {
-    analysis: Renumbered<split::Analysis>,
+/// The lower-triangle pattern of $L - \sigma M$ renumbered and analysed (split or whole:
+/// [`split::Analysis::renumber`]), kept with the pattern it was made for, so that
+/// factorisations at several shifts share one ordering (the Morse index factors $H$, then
+/// $H - \sigma M$ at the shifts of its search, then at the final σ in the eigensolver).
+#[derive(Debug)]
+pub(crate) struct ShiftAnalysis {
+    pattern: SymbolicSparseColMat<usize>,
+    renumbered: Renumbered<split::Analysis>,
+}
+
+impl ShiftAnalysis {
+    /// Analyses the lower-triangle `pattern` (diagonal stored): split across a separator from
+    /// `split_min` unknowns on, otherwise whole with `options`' ordering.
+    ///
+    /// # Errors
+    /// As [`split::Analysis::renumber`].
+    pub(crate) fn new(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        options: &CholeskyOptions,
+        split_min: Option<usize>,
+    ) -> Result<Arc<Self>, SolveError> {
+        Ok(Arc::new(ShiftAnalysis {
+            pattern: pattern.to_owned().map_err(|_| SolveError::OutOfMemory)?,
+            renumbered: split::Analysis::renumber(pattern, options, split_min)?,
+        }))
+    }
+
+    /// [`ShiftAnalysis::new`] with the separator and the halves' orderings of a geometric
+    /// nested dissection of `pattern`'s graph ([`dissection`], one point per unknown), when
+    /// its first cut is usable; as [`ShiftAnalysis::new`] otherwise.
+    ///
+    /// # Errors
+    /// As [`dissection`] (`points` of the wrong length or not finite) and
+    /// [`split::Analysis::renumber`].
+    pub(crate) fn dissected(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        points: &[glam::DVec3],
+        options: &CholeskyOptions,
+        split_min: Option<usize>,
+    ) -> Result<Arc<Self>, SolveError> {
+        let n = pattern.nrows();
+        if split_min.is_some_and(|min| n >= min && n >= 2) {
+            let d = dissection(pattern, points)?;
+            if let Some(renumbered) = split::renumber_dissected(pattern, d.order, d.top)? {
+                return Ok(Arc::new(ShiftAnalysis {
+                    pattern: pattern.to_owned().map_err(|_| SolveError::OutOfMemory)?,
+                    renumbered,
+                }));
+            }
+        }
+        ShiftAnalysis::new(pattern, options, split_min)
+    }
+
+    /// Whether `pattern` is the analysed one.
+    fn is_for(&self, pattern: SymbolicSparseColMatRef<'_, usize>) -> bool {
+        let own = self.pattern.as_ref();
+        own.nrows() == pattern.nrows()
+            && own.col_ptr() == pattern.col_ptr()
+            && own.row_idx() == pattern.row_idx()
+    }
+
+    /// Whether the factorisations on it are split into two halves.
+    #[cfg(test)]
+    pub(crate) fn is_split(&self) -> bool {
+        self.renumbered.symbolic.separator().is_some()
+    }
+}
+
+/// A factorisation of $L - \sigma M$ on a [`ShiftAnalysis`]; its solves take and return vectors
+/// in the original numbering.
+pub(crate) struct ShiftedFactor {
+    analysis: Arc<ShiftAnalysis>,
     factor: Factor,
 }
 
 impl ShiftedFactor {
-    /// Factors the lower triangle `a` (finite values, diagonal stored) as `how` says: Cholesky
-    /// ([`SolveError::NotPositiveDefinite`] if it is not positive definite), $LDL^\top$
-    /// ([`SolveError::Singular`] for a zero pivot), or Cholesky falling back to $LDL^\top$.
-    fn new(
+    /// Factors the lower triangle `a` (finite values, diagonal stored, on `analysis`' pattern)
+    /// as `how` says: Cholesky ([`SolveError::NotPositiveDefinite`] if it is not positive
+    /// definite), $LDL^\top$ ([`SolveError::Singular`] for a zero pivot), or Cholesky falling
+    /// back to $LDL^\top$.
+    ///
+    /// # Errors
+    /// Those above; [`SolveError::DimensionMismatch`] if `a`'s pattern is not the analysed one.
+    pub(crate) fn new(
+        analysis: &Arc<ShiftAnalysis>,
         a: SparseColMatRef<'_, usize, f64>,
         how: ShiftFactorization,
-        options: &CholeskyOptions,
-        split_min: Option<usize>,
     ) -> Result<Self, SolveError> {
-        let analysis = split::Analysis::renumber(a.symbolic(), options, split_min)?;
-        let values = analysis.entries_to_new(a.val());
-        let renumbered = SparseColMatRef::new(analysis.pattern.as_ref(), &values);
-        let ldlt = || LdltFactor::new(&analysis.symbolic, renumbered).map(Factor::Ldlt);
+        if !analysis.is_for(a.symbolic()) {
+            return Err(SolveError::DimensionMismatch {
+                what: "entries of the analysed pattern",
+                expected: analysis.pattern.compute_nnz(),
+                got: a.compute_nnz(),
+            });
+        }
+        let r = &analysis.renumbered;
+        let values = r.entries_to_new(a.val());
+        let renumbered = SparseColMatRef::new(r.pattern.as_ref(), &values);
+        let ldlt = || LdltFactor::new(&r.symbolic, renumbered).map(Factor::Ldlt);
         let factor = match how {
             ShiftFactorization::Ldlt => ldlt()?,
             ShiftFactorization::Cholesky => {
-                Factor::Llt(split::Factor::new(&analysis.symbolic, renumbered)?)
+                Factor::Llt(split::Factor::new(&r.symbolic, renumbered)?)
             }
-            ShiftFactorization::Auto => match split::Factor::new(&analysis.symbolic, renumbered) {
+            ShiftFactorization::Auto => match split::Factor::new(&r.symbolic, renumbered) {
                 Ok(f) => Factor::Llt(f),
                 Err(SolveError::NotPositiveDefinite { .. }) => ldlt()?,
                 Err(e) => return Err(e),
             },
         };
-        Ok(ShiftedFactor { analysis, factor })
+        Ok(ShiftedFactor {
+            analysis: analysis.clone(),
+            factor,
+        })
     }
 
     /// Which factorisation it is: [`ShiftFactorization::Cholesky`] or
@@ -269,17 +353,28 @@ impl ShiftedFactor {
         }
     }
 
-    /// The number of negative pivots (0 for Cholesky).
-    fn negative_pivots(&self) -> usize {
+    /// The number of negative pivots (0 for Cholesky): by Sylvester's law of inertia, the
+    /// number of negative eigenvalues of $L - \sigma M$.
+    pub(crate) fn negative_pivots(&self) -> usize {
         match &self.factor {
             Factor::Llt(_) => 0,
             Factor::Ldlt(f) => f.inertia().negative,
         }
     }
 
+    /// The smallest over the largest modulus of the pivots of an $LDL^\top$ factorisation
+    /// ([`LdltFactor::pivot_ratio`]); `None` for Cholesky.
+    pub(crate) fn pivot_ratio(&self) -> Option<f64> {
+        match &self.factor {
+            Factor::Llt(_) => None,
+            Factor::Ldlt(f) => Some(f.pivot_ratio()),
+        }
+    }
+
     /// Solves $(L - \sigma M) X = B$ in place for every column of `x`.
-    fn solve(&self, mut x: MatMut<'_, f64>) -> Result<(), SolveError> {
-        let n = self.analysis.new_of.len();
+    pub(crate) fn solve(&self, mut x: MatMut<'_, f64>) -> Result<(), SolveError> {
+        let new_of = &self.analysis.renumbered.new_of;
+        let n = new_of.len();
         if x.nrows() != n {
             return Err(SolveError::DimensionMismatch {
                 what: "rhs rows",
@@ -289,7 +384,7 @@ impl ShiftedFactor {
         }
         let mut y = Mat::<f64>::zeros(n, x.ncols());
         for j in 0..x.ncols() {
-            for (i, &r) in self.analysis.new_of.iter().enumerate() {
+            for (i, &r) in new_of.iter().enumerate() {
                 y[(r, j)] = x[(i, j)];
             }
         }
@@ -298,7 +393,7 @@ impl ShiftedFactor {
             Factor::Ldlt(f) => f.solve_in_place(y.as_mut())?,
         }
         for j in 0..x.ncols() {
-            for (i, &r) in self.analysis.new_of.iter().enumerate() {
+            for (i, &r) in new_of.iter().enumerate() {
                 x[(i, j)] = y[(r, j)];
             }
         }
@@ -576,11 +671,26 @@ fn shifted_lower(
 /// factored (not positive definite with [`ShiftFactorization::Cholesky`]),
 /// [`EigenError::ZeroPivot`] (σ an eigenvalue), [`EigenError::NotConverged`] saying how many pairs met
 /// the tolerance, [`EigenError::RitzFailed`].
-#[allow(non_snake_case)]
 pub fn eigs_shift_invert(
     l: SparseColMatRef<'_, usize, f64>,
     mass: Mass<'_>,
     options: &EigenOptions,
+) -> Result<Eigenpairs, EigenError> {
+    eigs_shift_invert_on(l, mass, options, None)
+}
+
+/// [`eigs_shift_invert`] factoring $L - \sigma M$ on `analysis` when it was made for that
+/// matrix's pattern ([`shifted_lower`]'s: L's lower triangle, the mass's, the diagonal), on a
+/// fresh analysis with `options.cholesky` and `options.split_min` otherwise.
+///
+/// # Errors
+/// As [`eigs_shift_invert`].
+#[allow(non_snake_case)]
+pub(crate) fn eigs_shift_invert_on(
+    l: SparseColMatRef<'_, usize, f64>,
+    mass: Mass<'_>,
+    options: &EigenOptions,
+    analysis: Option<&Arc<ShiftAnalysis>>,
 ) -> Result<Eigenpairs, EigenError> {
     let n = square(l.nrows(), l.ncols())?;
     if let Mass::Full(m) = mass {
@@ -646,12 +756,11 @@ pub fn eigs_shift_invert(
 
     // Factor L − σM once.
     let shifted = shifted_lower(l, &mass, sigma)?;
-    let factor = match ShiftedFactor::new(
-        shifted.as_ref(),
-        options.factorization,
-        &options.cholesky,
-        options.split_min,
-    ) {
+    let analysis = match analysis {
+        Some(a) if a.is_for(shifted.symbolic()) => a.clone(),
+        _ => ShiftAnalysis::new(shifted.symbolic(), &options.cholesky, options.split_min)?,
+    };
+    let factor = match ShiftedFactor::new(&analysis, shifted.as_ref(), options.factorization) {
         Err(SolveError::Singular) => return Err(EigenError::ZeroPivot { sigma }),
         r => r?,
     };
@@ -1055,14 +1164,9 @@ mod tests {
         let ones = vec![1.0; n];
         // Split from 1 unknown on: the factor really is split.
         let a = shifted_lower(l.as_ref(), &Mass::Lumped(&ones), 0.37).unwrap();
-        let f = ShiftedFactor::new(
-            a.as_ref(),
-            ShiftFactorization::Auto,
-            &Default::default(),
-            Some(1),
-        )
-        .unwrap();
-        assert!(f.analysis.symbolic.separator().is_some());
+        let analysis = ShiftAnalysis::new(a.symbolic(), &Default::default(), Some(1)).unwrap();
+        assert!(analysis.is_split());
+        let f = ShiftedFactor::new(&analysis, a.as_ref(), ShiftFactorization::Auto).unwrap();
         assert_eq!(f.kind(), ShiftFactorization::Ldlt);
         for sigma in [-1e-3, 0.37] {
             let run = |split_min| {
@@ -1098,6 +1202,44 @@ mod tests {
                 ShiftFactorization::Ldlt
             };
             assert_eq!(split.factorization, want);
+        }
+    }
+
+    #[test]
+    fn the_pivot_ratio_is_bounded_by_the_condition_number_and_tiny_beside_an_eigenvalue() {
+        // The 40 × 30 grid Laplacian, whose eigenvalues are known exactly. For L − σI positive
+        // definite every pivot, whole or split (the halves' pivots, the eigenvalues of the
+        // separator's Bunch–Kaufman blocks), lies in [λ_min, λ_max] of L − σI; beside an
+        // eigenvalue the smallest pivot shrinks with the distance to it.
+        let (l, exact) = grid_laplacian(40, 30);
+        let n = exact.len();
+        let ones = vec![1.0; n];
+        let (lo, hi) = (exact[0], exact[n - 1]);
+        let near = exact[n / 3];
+        for split_min in [None, Some(1)] {
+            let ratio = |sigma: f64| {
+                let a = shifted_lower(l.as_ref(), &Mass::Lumped(&ones), sigma).unwrap();
+                let analysis =
+                    ShiftAnalysis::new(a.symbolic(), &Default::default(), split_min).unwrap();
+                assert_eq!(analysis.is_split(), split_min.is_some());
+                let f =
+                    ShiftedFactor::new(&analysis, a.as_ref(), ShiftFactorization::Ldlt).unwrap();
+                let below = exact.iter().filter(|&&x| x < sigma).count();
+                assert_eq!(f.negative_pivots(), below, "σ {sigma}, split {split_min:?}");
+                f.pivot_ratio().unwrap()
+            };
+            let sigma = -0.5;
+            let definite = ratio(sigma);
+            let bound = (lo - sigma) / (hi - sigma);
+            assert!(
+                definite >= bound * (1.0 - 1e-12) && definite <= 1.0,
+                "{definite} against [{bound}, 1], split {split_min:?}"
+            );
+            // The last pivot is 1/(A⁻¹)_nn ≈ (λ − σ)/u_n², u the eigenvector: it shrinks with
+            // the distance to the eigenvalue.
+            let (tiny, small) = (ratio(near + 1e-9), ratio(near + 1e-6));
+            assert!(tiny < 1e-5, "{tiny}, split {split_min:?}");
+            assert!(small / tiny > 10.0, "{small} / {tiny}, split {split_min:?}");
         }
     }
 

@@ -116,6 +116,15 @@ impl LdltFactor {
         }
     }
 
+    /// $\min|p|/\max|p|$ over the pivots (for a split factorisation including the eigenvalues
+    /// of the separator's Bunch–Kaufman pivots): tiny when A is nearly singular.
+    pub(crate) fn pivot_ratio(&self) -> f64 {
+        match self {
+            LdltFactor::Whole(f) => f.pivot_ratio(),
+            LdltFactor::Split(f) => f.pivot_ratio(),
+        }
+    }
+
     /// Solves $A X = B$ in place for every column of `rhs`.
     ///
     /// # Errors
@@ -342,6 +351,8 @@ pub(crate) struct SplitLdlt {
     schur: Mat<f64>,
     /// The subdiagonal of B (nonzero where a 2×2 pivot starts).
     subdiagonal: Col<f64>,
+    /// The eigenvalues of Σ's pivots ([`block_eigenvalues`]).
+    schur_pivots: Vec<f64>,
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
     inertia: Inertia,
@@ -350,34 +361,42 @@ pub(crate) struct SplitLdlt {
     failed: Option<SolveError>,
 }
 
-/// The inertia of B, block diagonal with the 1×1 and 2×2 pivots of a Bunch–Kaufman
-/// factorisation (`diagonal`, and `subdiagonal` nonzero at the first row of a 2×2 pivot).
-fn block_inertia(diagonal: impl Fn(usize) -> f64, subdiagonal: &Col<f64>) -> Inertia {
+/// The eigenvalues of B, block diagonal with the 1×1 and 2×2 pivots of a Bunch–Kaufman
+/// factorisation (`diagonal`, and `subdiagonal` nonzero at the first row of a 2×2 pivot): each
+/// 1×1 pivot, and $(a + c)/2 \pm \sqrt{((a - c)/2)^2 + s^2}$ for a 2×2 pivot
+/// $\begin{pmatrix} a & s\\ s & c\end{pmatrix}$ (of opposite signs exactly when $ac < s^2$).
+fn block_eigenvalues(diagonal: impl Fn(usize) -> f64, subdiagonal: &Col<f64>) -> Vec<f64> {
     let n = subdiagonal.nrows();
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < n {
+        let s = subdiagonal[i];
+        if s != 0.0 && i + 1 < n {
+            let (a, c) = (diagonal(i), diagonal(i + 1));
+            let (mean, radius) = (0.5 * (a + c), (0.5 * (a - c)).hypot(s));
+            out.push(mean - radius);
+            out.push(mean + radius);
+            i += 2;
+        } else {
+            out.push(diagonal(i));
+            i += 1;
+        }
+    }
+    out
+}
+
+/// The signs of `values`: (negative, zero, positive) counts; NaN counts as zero.
+fn inertia_of(values: impl IntoIterator<Item = f64>) -> Inertia {
     let mut inertia = Inertia {
         negative: 0,
         zero: 0,
         positive: 0,
     };
-    let mut count = |x: f64| match x.partial_cmp(&0.0) {
-        Some(std::cmp::Ordering::Less) => inertia.negative += 1,
-        Some(std::cmp::Ordering::Greater) => inertia.positive += 1,
-        _ => inertia.zero += 1,
-    };
-    let mut i = 0;
-    while i < n {
-        let s = subdiagonal[i];
-        if s != 0.0 && i + 1 < n {
-            // Eigenvalues of [[a, s], [s, c]]: (a + c)/2 ± √(((a − c)/2)² + s²), of opposite
-            // signs exactly when ac < s².
-            let (a, c) = (diagonal(i), diagonal(i + 1));
-            let (mean, radius) = (0.5 * (a + c), (0.5 * (a - c)).hypot(s));
-            count(mean - radius);
-            count(mean + radius);
-            i += 2;
-        } else {
-            count(diagonal(i));
-            i += 1;
+    for x in values {
+        match x.partial_cmp(&0.0) {
+            Some(std::cmp::Ordering::Less) => inertia.negative += 1,
+            Some(std::cmp::Ordering::Greater) => inertia.positive += 1,
+            _ => inertia.zero += 1,
         }
     }
     inertia
@@ -394,6 +413,7 @@ impl SplitLdlt {
             halves: [HalfLdlt::new(ns), HalfLdlt::new(ns)],
             schur: Mat::zeros(ns, ns),
             subdiagonal: Col::zeros(ns),
+            schur_pivots: Vec::new(),
             perm: vec![0; ns],
             perm_inv: vec![0; ns],
             inertia: Inertia {
@@ -466,22 +486,37 @@ impl SplitLdlt {
             params,
         );
         let schur = &self.schur;
-        let sigma = block_inertia(|i| schur[(i, i)], &self.subdiagonal);
-        if sigma.zero > 0 || (0..ns).any(|i| !schur[(i, i)].is_finite()) {
+        self.schur_pivots = block_eigenvalues(|i| schur[(i, i)], &self.subdiagonal);
+        if inertia_of(self.schur_pivots.iter().copied()).zero > 0
+            || (0..ns).any(|i| !schur[(i, i)].is_finite())
+        {
             return Err(SolveError::Singular);
         }
-        let mut inertia = sigma;
-        for half in &self.halves {
-            for &d in &half.pivots {
-                if d < 0.0 {
-                    inertia.negative += 1;
-                } else {
-                    inertia.positive += 1;
-                }
-            }
-        }
-        self.inertia = inertia;
+        self.inertia = inertia_of(self.pivots());
         Ok(())
+    }
+
+    /// The pivots: $D_0$'s, $D_1$'s, and the eigenvalues of Σ's 1×1 and 2×2 Bunch–Kaufman
+    /// pivots, whose signs are the inertia of A (module docs).
+    fn pivots(&self) -> impl Iterator<Item = f64> + '_ {
+        self.halves
+            .iter()
+            .flat_map(|h| h.pivots.iter().copied())
+            .chain(self.schur_pivots.iter().copied())
+    }
+
+    /// $\min|p|/\max|p|$ over the [pivots](Self::pivots): how far the factorisation was from
+    /// breaking down, as [`Ldlt::pivot_ratio`] for the whole one (the values differ, as the
+    /// elimination orders do).
+    fn pivot_ratio(&self) -> f64 {
+        let (min, max) = self.pivots().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+            (lo.min(p.abs()), hi.max(p.abs()))
+        });
+        if max > 0.0 {
+            min / max
+        } else {
+            0.0
+        }
     }
 
     fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {

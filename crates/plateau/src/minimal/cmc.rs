@@ -704,8 +704,9 @@ const CMC_SPLIT_MIN_DOFS: usize = 15_000;
 /// steps check the split factorisation on small meshes.
 #[cfg(test)]
 const CMC_SPLIT_MIN_DOFS: usize = 1;
-/// Largest damping tried before the Newton system is declared indefinite.
-const CMC_MAX_DAMPING: f64 = 1e8;
+/// Largest damping tried before the Newton system is declared indefinite: the same as the
+/// minimal-surface Newton's, which bounds [`MinimalSettings::initial_damping`].
+const CMC_MAX_DAMPING: f64 = super::newton::MAX_DAMPING;
 /// Openings of collapsed boundary triangles after an indefinite end, at most.
 const CMC_OPENING_ROUNDS: usize = 3;
 /// Rounds of edge flips after an indefinite or crawling Newton (the bound of `solve_minimal`'s

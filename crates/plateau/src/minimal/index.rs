@@ -4,8 +4,9 @@
 //!
 //! **Tangential directions.** The discrete area is not invariant under reparametrisation: moving a
 //! vertex within the surface changes the area at second order, with either sign, so the full
-//! Hessian [`area_hessian`] restricted to the free vertices has eigenvalues near zero of both signs
-//! that say nothing about stability (on a flat mesh they are exactly zero). plateau therefore
+//! Hessian [`area_hessian`](super::area_hessian) restricted to the free vertices has eigenvalues
+//! near zero of both signs that say nothing about stability (on a flat mesh they are exactly
+//! zero). plateau therefore
 //! restricts the second variation to *normal* variations $x_i + t\,\varphi_i N_i$ with the
 //! area-weighted vertex normals $N_i$ ([`vertex_normals`]): the normal Hessian
 //! $$(H_N)_{ij} = N_i^\top\,\frac{\partial^2 \operatorname{area}}{\partial x_i\,\partial x_j}\,N_j,
@@ -67,22 +68,33 @@
 //! 200k vertices `plateau index` took 0.95 and 5.6 s against 1.27 and 8.3 s (medians of 3),
 //! with 1 Cholesky factorisation for the shift instead of 12
 //! (`benches/results/2026-12-24-index-shift.md`).
+//!
+//! **One ordering, two threads.** $H_N$ is assembled from the per-triangle directional second
+//! derivatives (without the 3×3 blocks of [`area_hessian`](super::area_hessian)), and all its
+//! factorisations — the $LDL^\top$ of $H_N$, the Cholesky factorisations of the shift search,
+//! the eigensolver's of $H_N - \sigma M$ — share one analysis: from
+//! [`EigenOptions::split_min`] varied vertices on, the first cut of a geometric nested
+//! dissection of the varied vertices splits each into two halves factored and solved on two
+//! threads (`linalg::split`, `linalg::split_ldlt`), the halves in the dissection's order. On the
+//! converged 200k-vertex catenoid `plateau index` took 3.01 against 4.02 s and 447 against
+//! 600 MB, on the 50k one 0.72 against 0.88 s (medians of 5 alternating runs,
+//! `benches/results/2026-12-24-index-one-ordering.md`).
+
+use std::sync::Arc;
 
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
-use glam::DMat3;
 
 use super::mean_curvature::{check_positions, vertex_normals};
-use super::newton::{area_hessian, AreaHessian};
+use super::newton::{degenerate_face, fill_directional};
 use super::pinkall_polthier::{admissible_translations, boundary_fixed, free_gradient_norm};
 use super::MinimalError;
-use crate::fem::p1_mass_lumped;
+use crate::fem::{p1_mass_lumped, P1Pattern};
 use crate::geometry::symmetry::{mean_edge_length, Line, Plane};
 use crate::geometry::{self, Positions};
-use crate::linalg::eigen::{orthonormal_constraints, Bordered};
-use crate::linalg::{
-    eigs_shift_invert, Cholesky, CholeskyOptions, Condition, EigenOptions, Ldlt, Mass, SolveError,
-    SymbolicCholesky,
+use crate::linalg::eigen::{
+    eigs_shift_invert_on, orthonormal_constraints, Bordered, ShiftAnalysis, ShiftedFactor,
 };
+use crate::linalg::{Condition, EigenOptions, Mass, ShiftFactorization, SolveError};
 use crate::mesh::{SurfaceMesh, VertexId};
 
 /// Settings of [`morse_index`].
@@ -144,8 +156,10 @@ pub struct MorseIndex {
     /// tangential motion ($|P_iN_i| < \tfrac12$, module docs): e.g. vertices sliding along a
     /// straight boundary line of the surface.
     pub held_vertices: usize,
-    /// $\min|D_{ii}|/\max|D_{ii}|$ of the $LDL^\top$ factorisation the index was read from: a
-    /// tiny value means a nearly zero eigenvalue (a degenerate critical point).
+    /// $\min|D_{ii}|/\max|D_{ii}|$ of the $LDL^\top$ factorisation the index was read from
+    /// (split across a separator, its halves' pivots and the eigenvalues of the separator's
+    /// Bunch–Kaufman pivots): a tiny value means a nearly zero eigenvalue (a degenerate critical
+    /// point). Its value depends on the elimination order.
     pub pivot_ratio: f64,
     /// The multiplier λ used under a volume constraint (`None` without one).
     pub multiplier: Option<f64>,
@@ -224,58 +238,60 @@ fn directional_area_hessian(
             ));
         }
     }
-    Ok(directional_hessian(
-        &area_hessian(mesh, pos)?,
-        mesh,
-        free,
-        directions,
-    ))
+    check_positions(mesh, pos)?;
+    let pattern = P1Pattern::new(mesh);
+    let dir = vertex_directions(n, free, directions);
+    let mut values = vec![0.0; pattern.nnz()];
+    fill_directional(&pattern, mesh, pos, &dir, &mut values)
+        .map_err(|f| degenerate_face(mesh, pos, f))?;
+    Ok(restrict(&pattern, &values, free))
 }
 
-/// $d_i^\top H_{ij} d_j$ of a 3×3-block Hessian on the `free` vertices (distinct, in range), in
-/// the pattern of [`directional_area_hessian`]: every column has its diagonal and the free
-/// neighbours below it.
-fn directional_hessian(
-    hessian: &AreaHessian,
-    mesh: &SurfaceMesh,
+/// `directions[c]` at vertex `free[c]`, zero at the other vertices.
+fn vertex_directions(
+    n: usize,
     free: &[VertexId],
     directions: &[geometry::DVec3],
-) -> SparseColMat<usize, f64> {
-    let n = mesh.n_vertices();
-    let mut slot = vec![usize::MAX; n];
+) -> Vec<geometry::DVec3> {
+    let mut dir = vec![geometry::DVec3::ZERO; n];
+    for (&v, &d) in free.iter().zip(directions) {
+        dir[v.idx()] = d;
+    }
+    dir
+}
+
+/// The rows and columns of the `free` vertices (distinct, in range) of a matrix with `values`
+/// on the P1 `pattern`, as the lower triangle and diagonal of a |free|×|free| matrix in the
+/// order of `free`. Every neighbour's slot is kept, zero or not, so that two matrices on the
+/// same vertices share one pattern.
+fn restrict(pattern: &P1Pattern, values: &[f64], free: &[VertexId]) -> SparseColMat<usize, f64> {
+    let p = pattern.symbolic();
+    let mut slot = vec![usize::MAX; p.nrows()];
     for (c, &v) in free.iter().enumerate() {
         slot[v.idx()] = c;
     }
     let mut col_ptr = vec![0usize];
     let mut row_idx = Vec::new();
-    let mut values = Vec::new();
+    let mut out = Vec::new();
     let mut column: Vec<(usize, f64)> = Vec::new();
     for (cj, &vj) in free.iter().enumerate() {
         column.clear();
-        let dj = directions[cj];
-        let diag = hessian.block(vj, vj).map_or(0.0, |b| dj.dot(b * dj));
-        column.push((cj, diag));
-        for vi in mesh.vertex_neighbors(vj) {
-            let ci = slot[vi.idx()];
-            if ci == usize::MAX || ci <= cj {
-                continue;
+        for (s, &vi) in p.col_range(vj.idx()).zip(p.row_idx_of_col_raw(vj.idx())) {
+            let ci = slot[vi];
+            if ci != usize::MAX && ci >= cj {
+                column.push((ci, values[s]));
             }
-            // Every neighbour's slot is stored, zero or not, so that two Hessians on the same
-            // vertices share one pattern.
-            let b = hessian.block(vi, vj).unwrap_or(DMat3::ZERO);
-            column.push((ci, directions[ci].dot(b * dj)));
         }
         column.sort_unstable_by_key(|e| e.0);
-        column.dedup_by_key(|e| e.0);
         for &(i, v) in &column {
             row_idx.push(i);
-            values.push(v);
+            out.push(v);
         }
         col_ptr.push(row_idx.len());
     }
     let m = free.len();
     let symbolic = SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx);
-    SparseColMat::new(symbolic, values)
+    SparseColMat::new(symbolic, out)
 }
 
 /// Below this length of the admitted part $P_iN_i$ of a constrained vertex's unit normal the
@@ -444,11 +460,11 @@ pub fn morse_index(
             // first order: Σ φ_i d_i·∇vol_i = 0.
             let shifted: Positions = pos.as_slice().iter().map(|p| *p - reference).collect();
             let grad_vol = geometry::volume_gradient(mesh, &shifted);
-            let hv = directional_hessian(
-                &super::newton::volume_hessian(mesh, pos, reference),
-                mesh,
+            let volume = super::newton::volume_hessian(mesh, pos, reference);
+            let hv = restrict(
+                volume.pattern(),
+                &volume.directional(&vertex_directions(n, &free, &directions)),
                 &free,
-                &directions,
             );
             h.val_mut()
                 .iter_mut()
@@ -477,25 +493,36 @@ pub fn morse_index(
         );
     }
 
+    // One ordering for every factorisation below: H's, H − σM's in the shift search and in
+    // the eigensolver (split into two halves on two threads from `split_min` unknowns on).
+    let eigen_options = EigenOptions::default();
+    let points: Vec<geometry::DVec3> = free.iter().map(|&v| pos[v]).collect();
+    let analysis = ShiftAnalysis::dissected(
+        h.symbolic(),
+        &points,
+        &eigen_options.cholesky,
+        eigen_options.split_min,
+    )?;
     // Index: the inertia of H_N (Sylvester), restricted to the constraints (Haynsworth).
-    let chol_opts = CholeskyOptions::default();
-    let symbolic = SymbolicCholesky::new(h.symbolic(), &chol_opts)?;
-    let ldlt = Ldlt::factor(&symbolic, h.as_ref())?;
+    let ldlt = ShiftedFactor::new(&analysis, h.as_ref(), ShiftFactorization::Ldlt)?;
     let m = free.len();
     let bordered = Bordered::new(
-        |x| ldlt.solve_in_place(x),
+        |x| ldlt.solve(x),
         orthonormal_constraints(&constraints, m)?,
         m,
     )?;
-    let index = ldlt.inertia().negative - bordered.negative_schur;
-    let pivot_ratio = ldlt.pivot_ratio();
+    let index = ldlt.negative_pivots() - bordered.negative_schur;
+    let pivot_ratio = ldlt
+        .pivot_ratio()
+        .expect("an LDLᵀ factorisation has pivots");
 
     // A shift just below the spectrum, by bisection on Cholesky factorisations of H − σM (the
     // unconstrained spectrum, which the constrained one interlaces from above), bracketed with
     // the help of the factorisation above.
-    let sigma = shift_below_spectrum(&h, &mass, &symbolic, Some(&ldlt))?;
+    let sigma = shift_below_spectrum(&h, &mass, &analysis, Some(&ldlt))?;
+    drop(ldlt);
     let k = options.k.min(m.saturating_sub(constraints.len()).max(1));
-    let eig = eigs_shift_invert(
+    let eig = eigs_shift_invert_on(
         h.as_ref(),
         Mass::Lumped(&mass),
         &EigenOptions {
@@ -503,8 +530,9 @@ pub fn morse_index(
             sigma,
             tolerance: options.tolerance,
             constraints,
-            ..Default::default()
+            ..eigen_options
         },
+        Some(&analysis),
     )?;
     Ok(MorseIndex {
         index,
@@ -542,18 +570,18 @@ const INVERSE_ITERATIONS: usize = 12;
 fn shift_below_spectrum(
     h: &SparseColMat<usize, f64>,
     mass: &[f64],
-    symbolic: &SymbolicCholesky,
-    ldlt: Option<&Ldlt>,
+    analysis: &Arc<ShiftAnalysis>,
+    ldlt: Option<&ShiftedFactor>,
 ) -> Result<f64, crate::Error> {
-    shift_search(h, mass, symbolic, ldlt).map(|(sigma, _)| sigma)
+    shift_search(h, mass, analysis, ldlt).map(|(sigma, _)| sigma)
 }
 
 /// [`shift_below_spectrum`] with the number of Cholesky factorisations it took.
 fn shift_search(
     h: &SparseColMat<usize, f64>,
     mass: &[f64],
-    symbolic: &SymbolicCholesky,
-    ldlt: Option<&Ldlt>,
+    analysis: &Arc<ShiftAnalysis>,
+    ldlt: Option<&ShiftedFactor>,
 ) -> Result<(f64, usize), crate::Error> {
     let n = mass.len();
     let mut radius = vec![0.0; n];
@@ -611,10 +639,10 @@ fn shift_search(
         for j in 0..n {
             vals[diag_slot[j]] -= sigma * mass[j];
         }
-        Cholesky::factor(symbolic, shifted.as_ref()).is_ok()
+        ShiftedFactor::new(analysis, shifted.as_ref(), ShiftFactorization::Cholesky).is_ok()
     };
     match ldlt {
-        Some(f) if f.inertia().negative == 0 => {
+        Some(f) if f.negative_pivots() == 0 => {
             lo = 0.0;
             hi = hi.min(inverse_iteration_bound(h, mass, f)?);
             let first = 0.96 * hi;
@@ -673,13 +701,13 @@ fn shift_search(
 fn inverse_iteration_bound(
     h: &SparseColMat<usize, f64>,
     mass: &[f64],
-    f: &Ldlt,
+    f: &ShiftedFactor,
 ) -> Result<f64, SolveError> {
     let n = mass.len();
     let mut x: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * (0.7 * i as f64).sin()).collect();
     for _ in 0..INVERSE_ITERATIONS {
         let mut y: Vec<f64> = x.iter().zip(mass).map(|(xi, m)| xi * m).collect();
-        f.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut y, n, 1))?;
+        f.solve(faer::MatMut::from_column_major_slice_mut(&mut y, n, 1))?;
         let norm = y
             .iter()
             .zip(mass)
@@ -719,28 +747,34 @@ mod tests {
         let h = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).unwrap();
         let mass = vec![0.5; n];
         let lambda_min = 2.0 * (2.0 - 2.0 * (std::f64::consts::PI / (n as f64 + 1.0)).cos());
-        let symbolic = SymbolicCholesky::new(h.symbolic(), &CholeskyOptions::default()).unwrap();
-        let ldlt = Ldlt::factor(&symbolic, h.as_ref()).unwrap();
-        assert_eq!(ldlt.inertia().negative, 0);
-        // The Rayleigh quotient bounds λ_min from above, here to 1e-6 (the ratio λ₁/λ₂ ≈ 1/4).
-        let bound = inverse_iteration_bound(&h, &mass, &ldlt).unwrap();
-        assert!(
-            bound >= lambda_min * (1.0 - 1e-12),
-            "{bound} < {lambda_min}"
-        );
-        assert!(
-            bound <= lambda_min * (1.0 + 1e-6),
-            "{bound} against {lambda_min}"
-        );
-        // With the factorisation the shift lies 4–8% below λ_min; without it, bisection from
-        // Gershgorin's bound also ends below λ_min.
-        let with = shift_below_spectrum(&h, &mass, &symbolic, Some(&ldlt)).unwrap();
-        assert!(
-            with < lambda_min && with > 0.9 * lambda_min,
-            "{with} against {lambda_min}"
-        );
-        let without = shift_below_spectrum(&h, &mass, &symbolic, None).unwrap();
-        assert!(without < lambda_min, "{without} against {lambda_min}");
+        // Whole, and split into two halves across a separator.
+        for split_min in [None, Some(1)] {
+            let analysis =
+                ShiftAnalysis::new(h.symbolic(), &Default::default(), split_min).unwrap();
+            assert_eq!(analysis.is_split(), split_min.is_some());
+            let ldlt = ShiftedFactor::new(&analysis, h.as_ref(), ShiftFactorization::Ldlt).unwrap();
+            assert_eq!(ldlt.negative_pivots(), 0);
+            // The Rayleigh quotient bounds λ_min from above, here to 1e-6 (the ratio
+            // λ₁/λ₂ ≈ 1/4).
+            let bound = inverse_iteration_bound(&h, &mass, &ldlt).unwrap();
+            assert!(
+                bound >= lambda_min * (1.0 - 1e-12),
+                "{bound} < {lambda_min}"
+            );
+            assert!(
+                bound <= lambda_min * (1.0 + 1e-6),
+                "{bound} against {lambda_min}"
+            );
+            // With the factorisation the shift lies 4–8% below λ_min; without it, bisection
+            // from Gershgorin's bound also ends below λ_min.
+            let with = shift_below_spectrum(&h, &mass, &analysis, Some(&ldlt)).unwrap();
+            assert!(
+                with < lambda_min && with > 0.9 * lambda_min,
+                "{with} against {lambda_min}"
+            );
+            let without = shift_below_spectrum(&h, &mass, &analysis, None).unwrap();
+            assert!(without < lambda_min, "{without} against {lambda_min}");
+        }
     }
 
     #[test]
@@ -777,19 +811,30 @@ mod tests {
             .into_iter()
             .fold(f64::INFINITY, f64::min);
         assert!(lambda_min < -1.0, "{lambda_min}");
-        let symbolic = SymbolicCholesky::new(h.symbolic(), &CholeskyOptions::default()).unwrap();
-        let ldlt = Ldlt::factor(&symbolic, h.as_ref()).unwrap();
-        assert!(ldlt.inertia().negative > 0);
-        // With the inertia: below λ_min, within 10% of it, in a handful of factorisations;
-        // from Gershgorin's bound: also below, in more.
-        let (with, fewer) = shift_search(&h, &mass, &symbolic, Some(&ldlt)).unwrap();
-        assert!(
-            with < lambda_min && with > lambda_min - 0.1 * lambda_min.abs(),
-            "{with} against {lambda_min}"
-        );
-        let (without, more) = shift_search(&h, &mass, &symbolic, None).unwrap();
-        assert!(without < lambda_min, "{without} against {lambda_min}");
-        assert!(fewer <= 8 && fewer < more, "{fewer} against {more}");
+        // The exact number of negative eigenvalues of H (Sylvester: those of M^{-1/2}HM^{-1/2}).
+        let negative = dense
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .unwrap()
+            .into_iter()
+            .filter(|&x| x < 0.0)
+            .count();
+        for split_min in [None, Some(1)] {
+            let analysis =
+                ShiftAnalysis::new(h.symbolic(), &Default::default(), split_min).unwrap();
+            assert_eq!(analysis.is_split(), split_min.is_some());
+            let ldlt = ShiftedFactor::new(&analysis, h.as_ref(), ShiftFactorization::Ldlt).unwrap();
+            assert_eq!(ldlt.negative_pivots(), negative, "split {split_min:?}");
+            // With the inertia: below λ_min, within 10% of it, in a handful of
+            // factorisations; from Gershgorin's bound: also below, in more.
+            let (with, fewer) = shift_search(&h, &mass, &analysis, Some(&ldlt)).unwrap();
+            assert!(
+                with < lambda_min && with > lambda_min - 0.1 * lambda_min.abs(),
+                "{with} against {lambda_min}"
+            );
+            let (without, more) = shift_search(&h, &mass, &analysis, None).unwrap();
+            assert!(without < lambda_min, "{without} against {lambda_min}");
+            assert!(fewer <= 8 && fewer < more, "{fewer} against {more}");
+        }
     }
 
     #[test]

@@ -211,27 +211,25 @@ impl AreaHessian {
         dir: &[DVec3],
         out: &mut [f64],
     ) -> Result<(), usize> {
-        out.fill(0.0);
-        let diag = self.pattern.diagonal_slots();
-        let slots = self.pattern.halfedge_slots();
-        let triangles = mesh.triangles();
-        by_face(
-            triangles.len(),
-            |f| {
-                let t = triangles[f];
-                triangle_directional_hessian(t.map(|v| pos[v]), t.map(|v| dir[v.idx()]))
-            },
-            |f, h| {
-                let t = triangles[f];
-                for k in 0..3 {
-                    let k1 = (k + 1) % 3;
-                    let [a, b] = slots[3 * f + k];
-                    out[a as usize] += h[k][k1];
-                    out[b as usize] += h[k1][k];
-                    out[diag[t[k].idx()] as usize] += h[k][k];
-                }
-            },
-        )
+        fill_directional(&self.pattern, mesh, pos, dir, out)
+    }
+
+    /// The vertex adjacency pattern of the blocks.
+    pub(crate) fn pattern(&self) -> &P1Pattern {
+        &self.pattern
+    }
+
+    /// $a_i^\top H_{ij} a_j$ for one direction $a_v$ per vertex, one value per slot of
+    /// [`AreaHessian::pattern`].
+    pub(crate) fn directional(&self, dir: &[DVec3]) -> Vec<f64> {
+        let p = self.pattern.symbolic();
+        let mut out = vec![0.0; self.blocks.len()];
+        for j in 0..p.ncols() {
+            for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
+                out[s] = dir[i].dot(self.blocks[s] * dir[j]);
+            }
+        }
+        out
     }
 
     /// The block $\partial^2\operatorname{area}/\partial x_i\partial x_j$ (entry (α, β) is
@@ -324,6 +322,40 @@ fn by_face<R: Send>(
     Ok(())
 }
 
+/// Fills `out` (one value per slot of `pattern`, the P1 pattern of `mesh`) with
+/// $a_i^\top(\partial^2\operatorname{area}/\partial x_i\partial x_j)\,a_j$ for one direction
+/// $a_v$ per vertex, triangle by triangle ([`triangle_directional_hessian`]) without forming
+/// the 3×3 blocks; `Err(face index)` for a face of zero area.
+pub(crate) fn fill_directional(
+    pattern: &P1Pattern,
+    mesh: &SurfaceMesh,
+    pos: &Positions,
+    dir: &[DVec3],
+    out: &mut [f64],
+) -> Result<(), usize> {
+    out.fill(0.0);
+    let diag = pattern.diagonal_slots();
+    let slots = pattern.halfedge_slots();
+    let triangles = mesh.triangles();
+    by_face(
+        triangles.len(),
+        |f| {
+            let t = triangles[f];
+            triangle_directional_hessian(t.map(|v| pos[v]), t.map(|v| dir[v.idx()]))
+        },
+        |f, h| {
+            let t = triangles[f];
+            for k in 0..3 {
+                let k1 = (k + 1) % 3;
+                let [a, b] = slots[3 * f + k];
+                out[a as usize] += h[k][k1];
+                out[b as usize] += h[k1][k];
+                out[diag[t[k].idx()] as usize] += h[k][k];
+            }
+        },
+    )
+}
+
 /// The exact Hessian of the discrete area at `pos` (see [`AreaHessian`]).
 ///
 /// # Errors
@@ -332,14 +364,19 @@ fn by_face<R: Send>(
 pub fn area_hessian(mesh: &SurfaceMesh, pos: &Positions) -> Result<AreaHessian, MinimalError> {
     check_positions(mesh, pos)?;
     let mut h = AreaHessian::zeroed(P1Pattern::new(mesh));
-    h.fill(mesh, pos).map_err(|f| {
-        let face = crate::mesh::FaceId(f as u32);
-        crate::fem::FemError::DegenerateFace {
-            face,
-            area: geometry::face_areas(mesh, pos)[face],
-        }
-    })?;
+    h.fill(mesh, pos)
+        .map_err(|f| degenerate_face(mesh, pos, f))?;
     Ok(h)
+}
+
+/// The error for face `f` of zero area, where the area Hessian is undefined.
+pub(crate) fn degenerate_face(mesh: &SurfaceMesh, pos: &Positions, f: usize) -> MinimalError {
+    let face = crate::mesh::FaceId(f as u32);
+    crate::fem::FemError::DegenerateFace {
+        face,
+        area: geometry::face_areas(mesh, pos)[face],
+    }
+    .into()
 }
 
 /// The exact Hessian of the oriented cone volume about `reference`,
@@ -1469,8 +1506,9 @@ const LEVEL_SPLIT_MIN_DOFS: usize = 0;
 /// by AMD.
 const NESTED_DISSECTION_MIN_DOFS: usize = 5_000;
 
-/// Largest damping tried before the Newton system is declared indefinite.
-const MAX_DAMPING: f64 = 1e8;
+/// Largest damping tried before the Newton system is declared indefinite (also the largest
+/// [`MinimalSettings::initial_damping`] accepted).
+pub(crate) const MAX_DAMPING: f64 = 1e8;
 /// Smallest damping: below it μ L is lost in round-off against H.
 const MIN_DAMPING: f64 = 1e-12;
 /// A step is a normal step while the normal part of the gradient exceeds this multiple of the
@@ -2649,11 +2687,13 @@ mod tests {
             .collect();
         let mut out = vec![0.0; h.pattern.nnz()];
         h.fill_directional(&mesh, &pos, &dir, &mut out).unwrap();
+        let projected = h.directional(&dir);
         let p = h.pattern.symbolic();
         let mut worst: f64 = 0.0;
         for j in 0..p.ncols() {
             for (s, &i) in p.col_range(j).zip(p.row_idx_of_col_raw(j)) {
                 let exact = dir[i].dot(h.blocks[s] * dir[j]);
+                assert_eq!(projected[s], exact);
                 worst = worst.max((out[s] - exact).abs());
             }
         }

@@ -377,7 +377,8 @@ pub struct MinimalSettings {
     pub stall_factor: f64,
     /// See `stall_factor`.
     pub stall_steps: usize,
-    /// Initial Levenberg–Marquardt damping μ of the Newton phase.
+    /// Initial Levenberg–Marquardt damping μ of the Newton phase, in [0, 1e8] (1e8 is the
+    /// largest damping tried before the system is declared indefinite).
     pub initial_damping: f64,
     /// Whether [`solve_minimal`](super::solve_minimal) may flip edges towards the Delaunay
     /// criterion ([`delaunay_flips`](crate::geometry::delaunay_flips)) when the connectivity
@@ -462,6 +463,15 @@ impl MinimalSettings {
         positive("switch_ratio", self.switch_ratio)?;
         positive("stall_factor", self.stall_factor)?;
         positive("initial_damping", self.initial_damping)?;
+        if self.initial_damping > super::newton::MAX_DAMPING {
+            // Newton's method stops as indefinite once μ exceeds this: it would not take a
+            // single step.
+            return Err(MinimalError::InvalidSetting {
+                name: "initial_damping",
+                value: self.initial_damping,
+                reason: "must not exceed 1e8, the largest damping Newton's method tries",
+            });
+        }
         Ok(())
     }
 }
