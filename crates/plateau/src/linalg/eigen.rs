@@ -21,9 +21,23 @@
 //! $p = k + \lfloor (m-k)/2\rfloor$ Ritz vectors nearest σ (the Krylov–Schur restart, which keeps
 //! $T_p$ diagonal with an arrow row $b$) and expanded again. A single Krylov vector sees only
 //! one copy of an exactly multiple eigenvalue (icosahedral symmetry makes l(l+1) exactly
-//! multiple on an icosphere), so a converged set is verified: its vectors are locked (zero
-//! coupling) and the space is expanded from a fresh random direction orthogonal to them; the set
-//! is returned only if no Ritz value comes nearer σ than its k-th.
+//! multiple on an icosphere), so a converged set is verified (**Completeness**, below).
+//!
+//! **Completeness.** When σ lies below the spectrum (the Cholesky factorisation succeeded, so
+//! the wanted eigenvalues are the k lowest), an inertia count certifies the set first: with
+//! j ≥ k converged Ritz values $\tilde\lambda_1 \le \dots \le \tilde\lambda_j$ and a
+//! converged $\tilde\lambda_{j+1}$ at least 1e-3 (relative to $\tilde\lambda_j - \sigma$)
+//! above $\tilde\lambda_j$, $L - \tau M$ with τ halfway between them is factored by
+//! $LDL^\top$ on the same ordering. By Sylvester's law (and Haynsworth's formula under
+//! constraints) it has as many negative eigenvalues as there are eigenvalues below τ; j
+//! orthonormal Ritz vectors with small residuals account for j of them, so a count of exactly j
+//! leaves none unfound below τ. Otherwise — no such gap, another count, a pivot ratio below
+//! 1e-12 — the converged vectors are locked (zero coupling) and the space is expanded from a
+//! fresh random direction orthogonal to them; the set is returned only if no Ritz value comes
+//! nearer σ than its k-th. On the converged 200k-vertex catenoid the count (one factorisation,
+//! ~0.3 s) replaced the expansion's 20 solves (~0.6 s): `plateau index` 3.41 → 2.69 s (medians
+//! of 5 alternating runs, same output); at 10k and 50k the catenoid's sixth eigenvalue is double
+//! with its copy not yet converged, and the expansion verifies as before.
 //!
 //! **Constraints.** With linear constraints $C^\top u = 0$ (C of full column rank k, made
 //! orthonormal here) the problem is $L u - \lambda M u \in \operatorname{range} C$, $C^\top u = 0$:
@@ -146,6 +160,9 @@ pub struct Eigenpairs {
     /// (0 when the Cholesky factorisation succeeded); with constraints, of the constrained
     /// problem (Haynsworth's inertia formula, module docs).
     pub below_shift: usize,
+    /// Whether the set was certified complete by an inertia count at a shift in the gap above
+    /// it (module docs, **Completeness**) rather than by expanding a fresh direction.
+    pub verified_by_inertia: bool,
 }
 
 /// Why [`eigs_shift_invert`] failed.
@@ -399,6 +416,62 @@ impl ShiftedFactor {
         }
         Ok(())
     }
+}
+
+/// Relative gap between consecutive Ritz values that [`inertia_certifies`] places its shift in:
+/// far wider than the Ritz values' uncertainty (relative √tolerance), so that the count at the
+/// shift does not depend on them, and far from any eigenvalue, where an $LDL^\top$
+/// factorisation's inertia is reliable.
+const CERTIFICATE_GAP: f64 = 1e-3;
+
+/// Pivot ratios below this make [`inertia_certifies`] distrust the count (a nearly singular
+/// $L - \tau M$, or pivot growth).
+const CERTIFICATE_PIVOT_RATIO: f64 = 1e-12;
+
+/// Whether an inertia count certifies that no eigenvalue below the k-th of the converged set
+/// was missed (module docs, **Completeness**), for σ below the spectrum (every θ positive).
+///
+/// `nearest` holds the current Ritz values θ (largest first) with whether each passed its Ritz
+/// estimate. With j ≥ k the first index whose λ̃ = σ + 1/θ lies [`CERTIFICATE_GAP`] above its
+/// predecessor's, the first j + 1 all passed (an unconverged λ̃ overestimates its eigenvalue,
+/// which may lie below the gap), and τ halfway between the j-th and (j + 1)-th λ̃,
+/// the set is complete if $L - \tau M$, restricted to the constraints, has exactly j negative
+/// eigenvalues (Sylvester, with Haynsworth's formula as for `below_shift`). Any failure (no such
+/// gap, a factorisation or bordered solve that fails, a tiny pivot ratio, another count) says
+/// no, and the caller verifies by expansion instead.
+fn inertia_certifies(
+    l: SparseColMatRef<'_, usize, f64>,
+    mass: &Mass<'_>,
+    analysis: &Arc<ShiftAnalysis>,
+    constraints: &[Vec<f64>],
+    sigma: f64,
+    nearest: &[(f64, bool)],
+    k: usize,
+) -> bool {
+    let lambda: Vec<f64> = nearest
+        .iter()
+        .take_while(|(theta, _)| *theta > 0.0)
+        .map(|(theta, _)| sigma + 1.0 / theta)
+        .collect();
+    let passed = nearest.iter().take_while(|(_, ok)| *ok).count();
+    let Some(j) = (k..lambda.len().min(passed))
+        .find(|&j| lambda[j] - lambda[j - 1] >= CERTIFICATE_GAP * (lambda[j - 1] - sigma))
+    else {
+        return false;
+    };
+    let tau = 0.5 * (lambda[j - 1] + lambda[j]);
+    let count = || -> Result<usize, EigenError> {
+        let a = shifted_lower(l, mass, tau)?;
+        let f = ShiftedFactor::new(analysis, a.as_ref(), ShiftFactorization::Ldlt)?;
+        if f.pivot_ratio()
+            .is_none_or(|r| r.is_nan() || r < CERTIFICATE_PIVOT_RATIO)
+        {
+            return Err(SolveError::Singular.into());
+        }
+        let bordered = Bordered::new(|x| f.solve(x), constraints.to_vec(), l.nrows())?;
+        Ok(f.negative_pivots() - bordered.negative_schur.min(f.negative_pivots()))
+    };
+    count().is_ok_and(|c| c == j)
 }
 
 /// The constraints $c_i$ made orthonormal (Gram–Schmidt, twice), each checked for length n and
@@ -947,9 +1020,22 @@ pub(crate) fn eigs_shift_invert_on(
                     solves,
                     factorization,
                     below_shift,
+                    verified_by_inertia: false,
                 };
                 if m == k || m == dim {
                     return Ok(pairs); // the Krylov space is all of R^n: nothing can be missing
+                }
+                if factorization == ShiftFactorization::Cholesky {
+                    let nearest: Vec<(f64, bool)> = order
+                        .iter()
+                        .map(|&i| (theta[i], estimate(i) <= ritz_gate * theta[i].abs()))
+                        .collect();
+                    if inertia_certifies(l, &mass, &analysis, &bordered.c, sigma, &nearest, k) {
+                        return Ok(Eigenpairs {
+                            verified_by_inertia: true,
+                            ..pairs
+                        });
+                    }
                 }
                 // Lock the k converged pairs (zero coupling) and expand from a fresh direction.
                 let kth = theta[order[k - 1]].abs();
@@ -1378,6 +1464,56 @@ mod tests {
             assert!((got - want).abs() < 1e-12, "{:?}", r.values);
         }
         assert!(m_orthonormality_defect(&r.vectors, &Mass::Lumped(&ones)) < 1e-12);
+        // The first pass's set {1, 2, …, 7} has 11 eigenvalues below its gap: the inertia count
+        // refuses it, the expansion finds the copies, and the count certifies the new set.
+        let shifted = shifted_lower(l.as_ref(), &Mass::Lumped(&ones), 0.0).unwrap();
+        let analysis = ShiftAnalysis::new(shifted.symbolic(), &Default::default(), None).unwrap();
+        let certifies = |lambda: &[f64]| {
+            let nearest: Vec<(f64, bool)> = lambda.iter().map(|x| (1.0 / x, true)).collect();
+            inertia_certifies(
+                l.as_ref(),
+                &Mass::Lumped(&ones),
+                &analysis,
+                &[],
+                0.0,
+                &nearest,
+                7,
+            )
+        };
+        assert!(!certifies(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]));
+        assert!(certifies(&[1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 3.0, 4.0]));
+        // No usable gap above the seventh: no certificate.
+        assert!(!certifies(&[1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 3.0, 3.0001]));
+        assert!(r.verified_by_inertia);
+    }
+
+    #[test]
+    fn an_inertia_count_certifies_the_lowest_eigenvalues_with_constraints() {
+        // Grid Laplacians with M = I, constrained to mean zero (the constant, λ = 0, excluded:
+        // Haynsworth's formula in the count), σ below the spectrum.
+        let lowest = |a: usize, b: usize| {
+            let (l, exact) = grid_laplacian(a, b);
+            let n = exact.len();
+            let ones = vec![1.0; n];
+            let options = EigenOptions {
+                k: 6,
+                sigma: -1e-3,
+                constraints: vec![ones.clone()],
+                ..Default::default()
+            };
+            let r = eigs_shift_invert(l.as_ref(), Mass::Lumped(&ones), &options).unwrap();
+            for (got, want) in r.values.iter().zip(&exact[1..]) {
+                assert!((got - want).abs() < 1e-10, "{a}×{b}: {:?}", r.values);
+            }
+            r
+        };
+        // 40 × 30: the six lowest after 0 are simple, with a gap above them.
+        let r = lowest(40, 30);
+        assert!(r.verified_by_inertia);
+        // 30 × 30: (2 − 2cos iπ/30) + (2 − 2cos jπ/30) is double for i ≠ j, and a single
+        // Krylov vector sees one copy of each; both copies are found.
+        let r = lowest(30, 30);
+        assert!((r.values[0] - r.values[1]).abs() < 1e-10);
     }
 
     #[test]

@@ -78,7 +78,8 @@
 //! threads (`linalg::split`, `linalg::split_ldlt`), the halves in the dissection's order. On the
 //! converged 200k-vertex catenoid `plateau index` took 3.01 against 4.02 s and 447 against
 //! 600 MB, on the 50k one 0.72 against 0.88 s (medians of 5 alternating runs,
-//! `benches/results/2026-12-24-index-one-ordering.md`).
+//! `benches/results/2026-12-24-index-one-ordering.md`); with the eigensolver's inertia
+//! certificate of completeness ([`crate::linalg::eigen`]) 2.69 s at 200k.
 
 use std::sync::Arc;
 
