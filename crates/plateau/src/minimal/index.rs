@@ -6,9 +6,9 @@
 //! vertex within the surface changes the area at second order, with either sign, so the full
 //! Hessian [`area_hessian`](super::area_hessian) restricted to the free vertices has eigenvalues
 //! near zero of both signs that say nothing about stability (on a flat mesh they are exactly
-//! zero). plateau therefore
-//! restricts the second variation to *normal* variations $x_i + t\,\varphi_i N_i$ with the
-//! area-weighted vertex normals $N_i$ ([`vertex_normals`]): the normal Hessian
+//! zero). plateau therefore restricts the second variation to *normal* variations
+//! $x_i + t\,\varphi_i N_i$ with the area-weighted vertex normals $N_i$ ([`vertex_normals`]):
+//! the normal Hessian
 //! $$(H_N)_{ij} = N_i^\top\,\frac{\partial^2 \operatorname{area}}{\partial x_i\,\partial x_j}\,N_j,
 //! \qquad i, j \text{ free},$$
 //! one degree of freedom per free vertex. At a critical point the gradient term of the second
