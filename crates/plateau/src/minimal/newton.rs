@@ -25,7 +25,10 @@
 //! When it does not — far from the minimum, where the tangential drift couples the blocks strongly
 //! and conjugate gradients need more than `COUPLED_CG_ITERATIONS` iterations — the rest of the
 //! level's full steps factor the whole system in the same frames instead (one direct solve; the
-//! chord corrections' block step becomes a chord step with that factor). Each block's sparsity
+//! chord corrections' block step becomes a chord step with that factor; split across the
+//! dissection's first cut on two threads as the blocks are: on the Enneper disk refined three
+//! times 14.0 → 10.0 s, on the saddle disk of `benches/results/2026-12-24-coupled-split.md`
+//! 7.55 → 6.54 s, same iterations). Each block's sparsity
 //! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
 //! dissection of the vertex graph on large blocks) is computed once per connectivity; the
 //! tangential block's, the larger, runs on a second thread during the normal steps, which also
@@ -1313,7 +1316,7 @@ impl NewtonSystem {
                 vec![0; self.dofs.len()],
                 self.dofs.clone(),
                 self.dissected.as_ref(),
-                None,
+                Some(LEVEL_SPLIT_MIN_DOFS),
             )?);
         }
         let op = Operator {
