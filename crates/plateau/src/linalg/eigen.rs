@@ -266,10 +266,7 @@ impl ShiftAnalysis {
         options: &CholeskyOptions,
         split_min: Option<usize>,
     ) -> Result<Arc<Self>, SolveError> {
-        Ok(Arc::new(ShiftAnalysis {
-            pattern: pattern.to_owned().map_err(|_| SolveError::OutOfMemory)?,
-            renumbered: split::Analysis::renumber(pattern, options, split_min)?,
-        }))
+        Self::with_cut(pattern, options, None, split_min)
     }
 
     /// [`ShiftAnalysis::new`] with the separator and the halves' orderings of a geometric
@@ -278,7 +275,7 @@ impl ShiftAnalysis {
     ///
     /// # Errors
     /// As [`dissection`] (`points` of the wrong length or not finite) and
-    /// [`split::Analysis::renumber`].
+    /// [`split::analyse`].
     pub(crate) fn dissected(
         pattern: SymbolicSparseColMatRef<'_, usize>,
         points: &[glam::DVec3],
@@ -286,16 +283,28 @@ impl ShiftAnalysis {
         split_min: Option<usize>,
     ) -> Result<Arc<Self>, SolveError> {
         let n = pattern.nrows();
-        if split_min.is_some_and(|min| n >= min && n >= 2) {
+        let cut = if split_min.is_some_and(|min| n >= min && n >= 2) {
             let d = dissection(pattern, points)?;
-            if let Some(renumbered) = split::renumber_dissected(pattern, d.order, d.top)? {
-                return Ok(Arc::new(ShiftAnalysis {
-                    pattern: pattern.to_owned().map_err(|_| SolveError::OutOfMemory)?,
-                    renumbered,
-                }));
-            }
-        }
-        ShiftAnalysis::new(pattern, options, split_min)
+            Some(split::Cut {
+                fwd: d.order,
+                sizes: d.top,
+            })
+        } else {
+            None
+        };
+        Self::with_cut(pattern, options, cut, split_min)
+    }
+
+    fn with_cut(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        options: &CholeskyOptions,
+        cut: Option<split::Cut>,
+        split_min: Option<usize>,
+    ) -> Result<Arc<Self>, SolveError> {
+        Ok(Arc::new(ShiftAnalysis {
+            pattern: pattern.to_owned().map_err(|_| SolveError::OutOfMemory)?,
+            renumbered: split::analyse(pattern, options, cut, split_min)?,
+        }))
     }
 
     /// Whether `pattern` is the analysed one.
@@ -469,7 +478,7 @@ fn inertia_certifies(
             return Err(SolveError::Singular.into());
         }
         let bordered = Bordered::new(|x| f.solve(x), constraints.to_vec(), l.nrows())?;
-        Ok(f.negative_pivots() - bordered.negative_schur.min(f.negative_pivots()))
+        Ok(f.negative_pivots().saturating_sub(bordered.negative_schur))
     };
     count().is_ok_and(|c| c == j)
 }

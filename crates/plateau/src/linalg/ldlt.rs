@@ -33,6 +33,41 @@ pub struct Inertia {
     pub positive: usize,
 }
 
+impl Inertia {
+    /// The signs of `pivots` (a NaN counts as zero).
+    pub(crate) fn of(pivots: impl IntoIterator<Item = f64>) -> Inertia {
+        let mut inertia = Inertia {
+            negative: 0,
+            zero: 0,
+            positive: 0,
+        };
+        for d in pivots {
+            if d < 0.0 {
+                inertia.negative += 1;
+            } else if d > 0.0 {
+                inertia.positive += 1;
+            } else {
+                inertia.zero += 1;
+            }
+        }
+        inertia
+    }
+}
+
+/// $\min|p| / \max|p|$ over `pivots` (0 if all vanish).
+pub(crate) fn pivot_ratio(pivots: impl IntoIterator<Item = f64>) -> f64 {
+    let (min, max) = pivots
+        .into_iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+            (lo.min(p.abs()), hi.max(p.abs()))
+        });
+    if max > 0.0 {
+        min / max
+    } else {
+        0.0
+    }
+}
+
 /// A numeric sparse $LDL^\top$ factorisation built on a [`SymbolicCholesky`]. Shape n×n; only the
 /// lower triangle of the matrix is read.
 pub struct Ldlt {
@@ -148,34 +183,13 @@ impl Ldlt {
 
     /// The inertia of the factored matrix (Sylvester's law of inertia: the signs of D).
     pub fn inertia(&self) -> Inertia {
-        let mut inertia = Inertia {
-            negative: 0,
-            zero: 0,
-            positive: 0,
-        };
-        for d in self.pivots() {
-            if d < 0.0 {
-                inertia.negative += 1;
-            } else if d > 0.0 {
-                inertia.positive += 1;
-            } else {
-                inertia.zero += 1;
-            }
-        }
-        inertia
+        Inertia::of(self.pivots())
     }
 
     /// $\min_i |D_{ii}| / \max_i |D_{ii}|$: how far the factorisation was from breaking down
     /// (1 for a multiple of the identity, tiny when the matrix is nearly singular).
     pub fn pivot_ratio(&self) -> f64 {
-        let d = self.pivots();
-        let max = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let min = d.iter().fold(f64::INFINITY, |m, x| m.min(x.abs()));
-        if max > 0.0 {
-            min / max
-        } else {
-            0.0
-        }
+        pivot_ratio(self.pivots())
     }
 
     /// Solves $A X = B$ in place for all columns of `rhs` (n×k).

@@ -143,6 +143,34 @@ fn usable_blocked(sizes: [usize; 3], block: usize) -> bool {
         && n0.min(n1) * MIN_HALF_FRACTION >= n - sep
 }
 
+/// A split at the first cut of a nested dissection: the order of the unknowns (`fwd[i]` = old
+/// index of row i, numbering P₀, then P₁, then the separator) and (|P₀|, |P₁|, |S|).
+#[derive(Clone, Debug)]
+pub(crate) struct Cut {
+    pub(crate) fwd: Vec<usize>,
+    pub(crate) sizes: [usize; 3],
+}
+
+/// Renumbers and analyses `pattern`: split at `cut` if given and usable
+/// ([`renumber_dissected`]), else as [`Analysis::renumber`] (split across a level structure
+/// from `split_min` unknowns on, or whole with `options`).
+///
+/// # Errors
+/// As [`renumber_dissected`] and [`Analysis::renumber`].
+pub(crate) fn analyse(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    options: &CholeskyOptions,
+    cut: Option<Cut>,
+    split_min: Option<usize>,
+) -> Result<Renumbered<Analysis>, SolveError> {
+    if let Some(Cut { fwd, sizes }) = cut {
+        if let Some(a) = renumber_dissected(pattern, fwd, sizes)? {
+            return Ok(a);
+        }
+    }
+    Analysis::renumber(pattern, options, split_min)
+}
+
 /// Renumbers the lower-triangle `pattern` by a dissection `fwd` (`fwd[i]` = old index of new row
 /// i) that numbers $P_0$, then $P_1$, then the separator $S$, of `sizes` = (|P₀|, |P₁|, |S|), each
 /// half in the order `fwd` gives it, and analyses it split; `None` if the separator is not

@@ -53,7 +53,7 @@ use faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef;
 use faer::sparse::SparseColMatRef;
 use faer::{Accum, Col, Conj, Mat, MatMut, MatRef, Par, Spec};
 
-use super::ldlt::{Inertia, Ldlt};
+use super::ldlt::{pivot_ratio, Inertia, Ldlt};
 use super::split::{
     check_square, read_trailing, solve_split, Analysis, HalfAnalysis, SplitAnalysis, SplitSolve,
 };
@@ -385,23 +385,6 @@ fn block_eigenvalues(diagonal: impl Fn(usize) -> f64, subdiagonal: &Col<f64>) ->
     out
 }
 
-/// The signs of `values`: (negative, zero, positive) counts; NaN counts as zero.
-fn inertia_of(values: impl IntoIterator<Item = f64>) -> Inertia {
-    let mut inertia = Inertia {
-        negative: 0,
-        zero: 0,
-        positive: 0,
-    };
-    for x in values {
-        match x.partial_cmp(&0.0) {
-            Some(std::cmp::Ordering::Less) => inertia.negative += 1,
-            Some(std::cmp::Ordering::Greater) => inertia.positive += 1,
-            _ => inertia.zero += 1,
-        }
-    }
-    inertia
-}
-
 impl SplitLdlt {
     fn factor(
         analysis: &Arc<SplitAnalysis>,
@@ -487,12 +470,12 @@ impl SplitLdlt {
         );
         let schur = &self.schur;
         self.schur_pivots = block_eigenvalues(|i| schur[(i, i)], &self.subdiagonal);
-        if inertia_of(self.schur_pivots.iter().copied()).zero > 0
+        if Inertia::of(self.schur_pivots.iter().copied()).zero > 0
             || (0..ns).any(|i| !schur[(i, i)].is_finite())
         {
             return Err(SolveError::Singular);
         }
-        self.inertia = inertia_of(self.pivots());
+        self.inertia = Inertia::of(self.pivots());
         Ok(())
     }
 
@@ -509,14 +492,7 @@ impl SplitLdlt {
     /// breaking down, as [`Ldlt::pivot_ratio`] for the whole one (the values differ, as the
     /// elimination orders do).
     fn pivot_ratio(&self) -> f64 {
-        let (min, max) = self.pivots().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
-            (lo.min(p.abs()), hi.max(p.abs()))
-        });
-        if max > 0.0 {
-            min / max
-        } else {
-            0.0
-        }
+        pivot_ratio(self.pivots())
     }
 
     fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {

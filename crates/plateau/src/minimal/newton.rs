@@ -460,11 +460,11 @@ impl<T: FactorScalar> Prepared<T> {
     fn new(
         pattern: SymbolicSparseColMatRef<'_, usize>,
         options: &CholeskyOptions,
-        cut: Option<Cut>,
+        cut: Option<split::Cut>,
         split_min: Option<usize>,
         n_values: usize,
     ) -> Result<Self, SolveError> {
-        let analysis = analyse(pattern, options, cut, split_min)?;
+        let analysis = split::analyse(pattern, options, cut, split_min)?;
         let buffers = Buffers::new(&analysis.symbolic, n_values);
         Ok(Prepared { analysis, buffers })
     }
@@ -570,31 +570,6 @@ pub(crate) fn dof_pattern(
     (offset, pattern)
 }
 
-/// A block's split at the first cut of a nested dissection: the DOF order (`fwd[i]` = DOF of
-/// row i) and (|P₀|, |P₁|, |S|).
-#[derive(Clone, Debug)]
-struct Cut {
-    fwd: Vec<usize>,
-    sizes: [usize; 3],
-}
-
-/// Renumbers and analyses a block's `pattern`: split at `cut` if given and usable, else as
-/// `split::Analysis::renumber` (split across a level structure at `split_min` DOFs or more, or
-/// whole with `options`).
-fn analyse(
-    pattern: SymbolicSparseColMatRef<'_, usize>,
-    options: &CholeskyOptions,
-    cut: Option<Cut>,
-    split_min: Option<usize>,
-) -> Result<Renumbered<split::Analysis>, SolveError> {
-    if let Some(Cut { fwd, sizes }) = cut {
-        if let Some(a) = split::renumber_dissected(pattern, fwd, sizes)? {
-            return Ok(a);
-        }
-    }
-    split::Analysis::renumber(pattern, options, split_min)
-}
-
 impl<T: FactorScalar> Block<T> {
     /// The block's pattern and symbolic factorisation on the vertex adjacency `vertices`,
     /// ordered by the nested dissection `dissected` of the vertices (each vertex's DOFs kept
@@ -613,7 +588,7 @@ impl<T: FactorScalar> Block<T> {
         let mut block = Self::layout(vertices, first, k);
         if let Some((options, cut)) = block.plan(dissected, split_min) {
             let (_, pattern) = dof_pattern(vertices, &block.k);
-            let analysis = analyse(pattern.as_ref(), &options, cut, split_min)?;
+            let analysis = split::analyse(pattern.as_ref(), &options, cut, split_min)?;
             block.symbolic = Analysis::ready(Some(analysis));
         }
         Ok(block)
@@ -681,7 +656,7 @@ impl<T: FactorScalar> Block<T> {
                 Err(_) => {
                     let (_, pattern) = dof_pattern(vertices.symbolic(), &block.k);
                     Analysis {
-                        done: analyse(pattern.as_ref(), &options, cut, split_min).map(Some),
+                        done: split::analyse(pattern.as_ref(), &options, cut, split_min).map(Some),
                         running: None,
                         storage: None,
                         values: None,
@@ -701,7 +676,7 @@ impl<T: FactorScalar> Block<T> {
         &self,
         dissected: Option<&Dissection>,
         split_min: Option<usize>,
-    ) -> Option<(CholeskyOptions, Option<Cut>)> {
+    ) -> Option<(CholeskyOptions, Option<split::Cut>)> {
         if self.n_dofs == 0 {
             return None;
         }
@@ -709,7 +684,7 @@ impl<T: FactorScalar> Block<T> {
             Some(d) => {
                 let (fwd, sizes) = d.unknowns(&self.offset, &self.k);
                 let split = split_min.is_some() && self.n_dofs >= CUT_SPLIT_MIN_DOFS;
-                let cut = split.then(|| Cut {
+                let cut = split.then(|| split::Cut {
                     fwd: fwd.clone(),
                     sizes,
                 });
