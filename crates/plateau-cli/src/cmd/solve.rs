@@ -291,27 +291,34 @@ pub fn run(a: &SolveArgs) -> anyhow::Result<ExitCode> {
         }
         (None, _) => {
             // Coarse-to-fine: each refinement places the new boundary vertices on the true curves.
-            let mut surface = setup.initial.clone();
+            // The last level's boundary assignments; the rest of the coarse surface is the
+            // solver's result (nothing is copied for a single level: at 200k vertices a copy of
+            // the surface cost 24 ms and freeing it as much again).
+            let mut assignments: Option<Vec<_>> = None;
             minimal::solve_minimal_schedule(
                 p,
                 settings,
                 |level, r| {
                     // Flips and opened boundary triangles change the connectivity; an opened
                     // triangle's apex also changes its condition.
-                    surface.mesh = r.mesh.clone();
-                    surface.conditions = r.conditions.clone();
-                    surface = setup
-                        .spec
-                        .refine_surface(&surface, &r.positions)
-                        .map_err(|e| minimal::MinimalError::Refine {
-                            level,
-                            reason: e.to_string(),
-                        })?;
-                    MinimalProblem::new(
-                        surface.mesh.clone(),
-                        surface.positions.clone(),
-                        surface.conditions.clone(),
-                    )
+                    let coarse = InitialSurface {
+                        mesh: r.mesh.clone(),
+                        positions: r.positions.clone(),
+                        conditions: r.conditions.clone(),
+                        assignments: assignments
+                            .take()
+                            .unwrap_or_else(|| setup.initial.assignments.clone()),
+                    };
+                    let surface =
+                        setup
+                            .spec
+                            .refine_surface(&coarse, &r.positions)
+                            .map_err(|e| minimal::MinimalError::Refine {
+                                level,
+                                reason: e.to_string(),
+                            })?;
+                    assignments = Some(surface.assignments);
+                    MinimalProblem::new(surface.mesh, surface.positions, surface.conditions)
                 },
                 |h, m, pos| {
                     let flow = cp.observe(h, m, pos);

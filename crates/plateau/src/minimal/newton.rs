@@ -1731,7 +1731,16 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
         }
     };
     run.newton_seconds += t0.elapsed().as_secs_f64();
+    drop_in_background(sys);
     result
+}
+
+/// Drops `value` on a thread of its own (here, when the thread's closure is dropped, if none can
+/// be started). The Newton system's factors and buffers are returned to the system page by page:
+/// on the 200k-vertex catenoid that took 78 ms after the last step, on the solve's path.
+fn drop_in_background<T: Send + 'static>(value: T) {
+    // A detached thread: nothing waits for it.
+    let _detached = std::thread::Builder::new().spawn(move || drop(value));
 }
 
 /// Whether Newton is still making progress: it has stalled once [`STALL_ITERATIONS`] iterations

@@ -772,15 +772,27 @@ impl<'a> Run<'a> {
             .vertices()
             .map(|v| project(&problem.conditions[v.idx()], problem.initial[v]))
             .collect();
-        check_degenerate(mesh, &m, settings.degenerate_tolerance, 0)?;
-        let g = geometry::area_gradient(mesh, &m);
+        // Two passes over the surface at a time, each on its own thread.
+        let (degenerate, g) = rayon::join(
+            || check_degenerate(mesh, &m, settings.degenerate_tolerance, 0),
+            || geometry::area_gradient(mesh, &m),
+        );
+        degenerate?;
         let gn = free_gradient_norm(&problem.conditions, &g);
-        let lengths = geometry::edge_lengths(mesh, &m);
-        let mean_edge = lengths.as_slice().iter().sum::<f64>() / lengths.len().max(1) as f64;
-        let area = geometry::total_area(mesh, &m);
+        let ((area, mean_edge), own) = rayon::join(
+            || {
+                let lengths = geometry::edge_lengths(mesh, &m);
+                let sum = lengths.as_slice().iter().sum::<f64>();
+                (
+                    geometry::total_area(mesh, &m),
+                    sum / lengths.len().max(1) as f64,
+                )
+            },
+            || Arc::new(mesh.clone()),
+        );
         Ok(Run {
             problem,
-            mesh: Arc::new(mesh.clone()),
+            mesh: own,
             flips: 0,
             settings,
             m,
