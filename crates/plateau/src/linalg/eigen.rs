@@ -758,12 +758,15 @@ pub fn eigs_shift_invert(
     mass: Mass<'_>,
     options: &EigenOptions,
 ) -> Result<Eigenpairs, EigenError> {
-    eigs_shift_invert_on(l, mass, options, None)
+    eigs_shift_invert_on(l, mass, options, None, None)
 }
 
 /// [`eigs_shift_invert`] factoring $L - \sigma M$ on `analysis` when it was made for that
 /// matrix's pattern ([`shifted_lower`]'s: L's lower triangle, the mass's, the diagonal), on a
-/// fresh analysis with `options.cholesky` and `options.split_min` otherwise.
+/// fresh analysis with `options.cholesky` and `options.split_min` otherwise. `factored`, the
+/// caller's factorisation of $L - \sigma M$ (σ = `options.sigma`) on that `analysis` by
+/// `options.factorization` (a Cholesky factorisation for `Auto`), is used instead of factoring
+/// again; it is ignored without a matching analysis or when of another kind.
 ///
 /// # Errors
 /// As [`eigs_shift_invert`].
@@ -773,6 +776,7 @@ pub(crate) fn eigs_shift_invert_on(
     mass: Mass<'_>,
     options: &EigenOptions,
     analysis: Option<&Arc<ShiftAnalysis>>,
+    factored: Option<ShiftedFactor>,
 ) -> Result<Eigenpairs, EigenError> {
     let n = square(l.nrows(), l.ncols())?;
     if let Mass::Full(m) = mass {
@@ -838,13 +842,26 @@ pub(crate) fn eigs_shift_invert_on(
 
     // Factor L − σM once.
     let shifted = shifted_lower(l, &mass, sigma)?;
-    let analysis = match analysis {
-        Some(a) if a.is_for(shifted.symbolic()) => a.clone(),
-        _ => ShiftAnalysis::new(shifted.symbolic(), &options.cholesky, options.split_min)?,
+    let (analysis, factored) = match analysis {
+        Some(a) if a.is_for(shifted.symbolic()) => (a.clone(), factored),
+        _ => (
+            ShiftAnalysis::new(shifted.symbolic(), &options.cholesky, options.split_min)?,
+            None,
+        ),
     };
-    let factor = match ShiftedFactor::new(&analysis, shifted.as_ref(), options.factorization) {
-        Err(SolveError::Singular) => return Err(EigenError::ZeroPivot { sigma }),
-        r => r?,
+    let factor = match factored {
+        // Auto factors by Cholesky where that succeeds.
+        Some(f)
+            if f.kind() == options.factorization
+                || (options.factorization == ShiftFactorization::Auto
+                    && f.kind() == ShiftFactorization::Cholesky) =>
+        {
+            f
+        }
+        _ => match ShiftedFactor::new(&analysis, shifted.as_ref(), options.factorization) {
+            Err(SolveError::Singular) => return Err(EigenError::ZeroPivot { sigma }),
+            r => r?,
+        },
     };
     let bordered = Bordered::new(|x| factor.solve(x), constraints, n)?;
     let factorization = factor.kind();

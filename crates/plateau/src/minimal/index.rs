@@ -520,8 +520,9 @@ pub fn morse_index(
     // A shift just below the spectrum, by bisection on Cholesky factorisations of H − σM (the
     // unconstrained spectrum, which the constrained one interlaces from above), bracketed with
     // the help of the factorisation above.
-    let sigma = shift_below_spectrum(&h, &mass, &analysis, Some(&ldlt))?;
+    let shift = shift_search(&h, &mass, &analysis, Some(&ldlt))?;
     drop(ldlt);
+    let sigma = shift.sigma;
     let k = options.k.min(m.saturating_sub(constraints.len()).max(1));
     let eig = eigs_shift_invert_on(
         h.as_ref(),
@@ -534,6 +535,7 @@ pub fn morse_index(
             ..eigen_options
         },
         Some(&analysis),
+        shift.factor,
     )?;
     Ok(MorseIndex {
         index,
@@ -552,10 +554,15 @@ pub fn morse_index(
 /// when H is known to be positive definite (see [`shift_below_spectrum`]).
 const INVERSE_ITERATIONS: usize = 12;
 
-/// A σ < λ_min of $H u = \lambda M u$ (M diagonal) within a few percent of the bracket width of
-/// λ_min: Gershgorin's bound on $M^{-1/2} H M^{-1/2}$ starts the bracket from below, the
-/// Rayleigh quotient of the constant vector from above, and bisection on whether the Cholesky
-/// factorisation of $H - \sigma M$ succeeds (exactly when σ < λ_min) narrows it.
+/// A σ < λ_min of $H u = \lambda M u$ (M diagonal) within a few percent of λ_min, with the
+/// Cholesky factorisation of $H - \sigma M$ that showed it to lie below: Gershgorin's bound on
+/// $M^{-1/2} H M^{-1/2}$ starts the bracket from below, the Rayleigh quotient of the constant
+/// vector from above, and bisection on whether the Cholesky factorisation of $H - \sigma M$
+/// succeeds (exactly when σ < λ_min) narrows it to 5%. σ is the bracket's bottom, the last
+/// shift whose factorisation succeeded, and that factorisation is kept for the eigensolver
+/// (which had factored $H - \sigma M$ once more at a σ one bracket width lower: 0.18 s of the
+/// 200k-vertex catenoid's index). Shift-invert Lanczos only gains from σ closer to λ_min; the
+/// factorisation exists, so $H - \sigma M$ is numerically positive definite there.
 ///
 /// With `ldlt`, the $LDL^\top$ factorisation of H, its inertia starts the bracket instead:
 /// - No negative pivot (H is positive definite, so λ_min > 0): the bracket starts at 0, its top
@@ -568,22 +575,12 @@ const INVERSE_ITERATIONS: usize = 12;
 ///   steps that double, the first as large as the top. On the relaxed cube at n = 64 (a sphere
 ///   of volume 1, 24.6k vertices) Gershgorin's bound −8631 against λ_min ≈ −5.3 took 16
 ///   factorisations, this one 1.
-fn shift_below_spectrum(
-    h: &SparseColMat<usize, f64>,
-    mass: &[f64],
-    analysis: &Arc<ShiftAnalysis>,
-    ldlt: Option<&ShiftedFactor>,
-) -> Result<f64, crate::Error> {
-    shift_search(h, mass, analysis, ldlt).map(|(sigma, _)| sigma)
-}
-
-/// [`shift_below_spectrum`] with the number of Cholesky factorisations it took.
 fn shift_search(
     h: &SparseColMat<usize, f64>,
     mass: &[f64],
     analysis: &Arc<ShiftAnalysis>,
     ldlt: Option<&ShiftedFactor>,
-) -> Result<(f64, usize), crate::Error> {
+) -> Result<Shift, crate::Error> {
     let n = mass.len();
     let mut radius = vec![0.0; n];
     let mut diag = vec![0.0; n];
@@ -633,21 +630,32 @@ fn shift_search(
         .collect();
     let mut shifted = h.clone();
     let mut factorisations = 0;
-    let mut spd = |sigma: f64, shifted: &mut SparseColMat<usize, f64>| -> bool {
+    // The factorisation at `lo`, when `lo` is a shift whose factorisation succeeded.
+    let mut lo_factor: Option<ShiftedFactor> = None;
+    let mut spd = |sigma: f64,
+                   shifted: &mut SparseColMat<usize, f64>,
+                   lo_factor: &mut Option<ShiftedFactor>|
+     -> bool {
         factorisations += 1;
         let vals = shifted.val_mut();
         vals.copy_from_slice(h.val());
         for j in 0..n {
             vals[diag_slot[j]] -= sigma * mass[j];
         }
-        ShiftedFactor::new(analysis, shifted.as_ref(), ShiftFactorization::Cholesky).is_ok()
+        match ShiftedFactor::new(analysis, shifted.as_ref(), ShiftFactorization::Cholesky) {
+            Ok(f) => {
+                *lo_factor = Some(f);
+                true
+            }
+            Err(_) => false,
+        }
     };
     match ldlt {
         Some(f) if f.negative_pivots() == 0 => {
             lo = 0.0;
             hi = hi.min(inverse_iteration_bound(h, mass, f)?);
             let first = 0.96 * hi;
-            if first > lo && spd(first, &mut shifted) {
+            if first > lo && spd(first, &mut shifted, &mut lo_factor) {
                 lo = first;
             }
         }
@@ -658,12 +666,12 @@ fn shift_search(
             let mut sigma = if hi < 0.0 { 1.04 * hi } else { hi - step };
             loop {
                 if sigma <= lo {
-                    if !spd(lo, &mut shifted) {
+                    if !spd(lo, &mut shifted, &mut lo_factor) {
                         lo -= scale;
                     }
                     break;
                 }
-                if spd(sigma, &mut shifted) {
+                if spd(sigma, &mut shifted, &mut lo_factor) {
                     lo = sigma;
                     break;
                 }
@@ -673,7 +681,7 @@ fn shift_search(
             }
         }
         None => {
-            if !spd(lo, &mut shifted) {
+            if !spd(lo, &mut shifted, &mut lo_factor) {
                 // Gershgorin's bound guarantees this; round-off on an extreme mesh could defeat
                 // it.
                 lo -= scale;
@@ -686,13 +694,30 @@ fn shift_search(
             break;
         }
         let mid = 0.5 * (lo + hi);
-        if spd(mid, &mut shifted) {
+        // A failed factorisation leaves `lo`'s.
+        if spd(mid, &mut shifted, &mut lo_factor) {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    Ok((lo - (hi - lo).max(1e-6 * scale), factorisations))
+    Ok(Shift {
+        sigma: lo,
+        factorisations,
+        factor: lo_factor,
+    })
+}
+
+/// The result of [`shift_search`].
+struct Shift {
+    /// σ < λ_min.
+    sigma: f64,
+    /// Cholesky factorisations tried (what the tests compare between the brackets).
+    #[cfg_attr(not(test), allow(dead_code))]
+    factorisations: usize,
+    /// The Cholesky factorisation of $H - \sigma M$; `None` where the bracket's bottom was moved
+    /// down without one (a failed factorisation at Gershgorin's bound).
+    factor: Option<ShiftedFactor>,
 }
 
 /// The Rayleigh quotient $x^\top H x / x^\top M x$ (an upper bound of λ_min) after
@@ -733,6 +758,31 @@ mod tests {
     use crate::fem::p1_stiffness;
     use crate::shapes::{disk, Disk};
 
+    /// `shift.factor` solves $(H - \sigma M)x = b$ at `shift.sigma` (to 1e-10 relative; a
+    /// factor at another σ, e.g. one bracket width lower, misses by orders of magnitude more).
+    fn assert_is_shifted_factor(h: &SparseColMat<usize, f64>, mass: &[f64], shift: Shift) {
+        let n = mass.len();
+        let f = shift.factor.expect("a factorisation at σ");
+        let b: Vec<f64> = (0..n).map(|i| 1.0 + (0.3 * i as f64).cos()).collect();
+        let mut x = b.clone();
+        f.solve(faer::MatMut::from_column_major_slice_mut(&mut x, n, 1))
+            .unwrap();
+        let mut r: Vec<f64> = x
+            .iter()
+            .zip(mass)
+            .zip(&b)
+            .map(|((xi, m), bi)| -shift.sigma * m * xi - bi)
+            .collect();
+        crate::linalg::sym_lower_mul_add_slice(h.as_ref(), &x, &mut r, 1.0);
+        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        assert!(
+            norm(&r) <= 1e-10 * norm(&b),
+            "residual {} of {}",
+            norm(&r),
+            norm(&b)
+        );
+    }
+
     #[test]
     fn a_definite_hessian_gets_its_shift_from_inverse_iteration_just_below_its_lowest_eigenvalue() {
         // The Dirichlet path Laplacian tridiag(−1, 2, −1) of order 60 with the mass diag(0.5):
@@ -766,15 +816,26 @@ mod tests {
                 bound <= lambda_min * (1.0 + 1e-6),
                 "{bound} against {lambda_min}"
             );
-            // With the factorisation the shift lies 4–8% below λ_min; without it, bisection
-            // from Gershgorin's bound also ends below λ_min.
-            let with = shift_below_spectrum(&h, &mass, &analysis, Some(&ldlt)).unwrap();
+            // With the factorisation the shift lies 4% below λ_min (0.96 × the bound, which
+            // succeeds at once); without it, bisection from Gershgorin's bound also ends below
+            // λ_min, within 5% of it.
+            let with = shift_search(&h, &mass, &analysis, Some(&ldlt)).unwrap();
             assert!(
-                with < lambda_min && with > 0.9 * lambda_min,
-                "{with} against {lambda_min}"
+                with.sigma < lambda_min && with.sigma > 0.95 * lambda_min,
+                "{} against {lambda_min}",
+                with.sigma
             );
-            let without = shift_below_spectrum(&h, &mass, &analysis, None).unwrap();
-            assert!(without < lambda_min, "{without} against {lambda_min}");
+            assert_eq!(with.factorisations, 1);
+            let without = shift_search(&h, &mass, &analysis, None).unwrap();
+            assert!(
+                without.sigma < lambda_min && without.sigma > 0.95 * lambda_min,
+                "{} against {lambda_min}",
+                without.sigma
+            );
+            // Each comes with the Cholesky factorisation of H − σM at its σ.
+            for shift in [with, without] {
+                assert_is_shifted_factor(&h, &mass, shift);
+            }
         }
     }
 
@@ -827,14 +888,23 @@ mod tests {
             assert_eq!(ldlt.negative_pivots(), negative, "split {split_min:?}");
             // With the inertia: below λ_min, within 10% of it, in a handful of
             // factorisations; from Gershgorin's bound: also below, in more.
-            let (with, fewer) = shift_search(&h, &mass, &analysis, Some(&ldlt)).unwrap();
+            let with = shift_search(&h, &mass, &analysis, Some(&ldlt)).unwrap();
             assert!(
-                with < lambda_min && with > lambda_min - 0.1 * lambda_min.abs(),
-                "{with} against {lambda_min}"
+                with.sigma < lambda_min && with.sigma > lambda_min - 0.1 * lambda_min.abs(),
+                "{} against {lambda_min}",
+                with.sigma
             );
-            let (without, more) = shift_search(&h, &mass, &analysis, None).unwrap();
-            assert!(without < lambda_min, "{without} against {lambda_min}");
+            let without = shift_search(&h, &mass, &analysis, None).unwrap();
+            assert!(
+                without.sigma < lambda_min,
+                "{} against {lambda_min}",
+                without.sigma
+            );
+            let (fewer, more) = (with.factorisations, without.factorisations);
             assert!(fewer <= 8 && fewer < more, "{fewer} against {more}");
+            for shift in [with, without] {
+                assert_is_shifted_factor(&h, &mass, shift);
+            }
         }
     }
 
