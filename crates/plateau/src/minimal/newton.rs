@@ -20,8 +20,9 @@
 //! Pinkall–Polthier step, the factor kept for the next normal step while it preconditions that
 //! step's matrix in a few iterations — while the gradient is mostly normal,
 //! then *full steps*: conjugate gradients on the whole system preconditioned by the two blocks'
-//! factorisations, each followed by chord corrections with the same factors (one block-Jacobi step,
-//! then normal steps). The tangential factor is kept from step to step while it preconditions well.
+//! factorisations, each followed by chord corrections with the same factors (rounds of one
+//! block-Jacobi step, taken in the frames of the surface it corrects, then normal steps; on the
+//! catenoid they leave one full step to do). The tangential factor is kept from step to step while it preconditions well.
 //! When it does not — far from the minimum, where the tangential drift couples the blocks strongly
 //! and conjugate gradients need more than `COUPLED_CG_ITERATIONS` iterations — the rest of the
 //! level's full steps factor the whole system in the same frames instead (one direct solve; the
@@ -1005,6 +1006,18 @@ impl Operator<'_> {
     }
 }
 
+/// Sets the frame of every free vertex to (N, T₁, T₂) from its vertex normal N (the x axis
+/// where the normal vanishes); constrained vertices keep theirs.
+fn frame_free_vertices(basis: &mut [[DVec3; 3]], free: &[bool], normals: &VertexData<DVec3>) {
+    for (v, n) in normals.as_slice().iter().enumerate() {
+        if free[v] {
+            let n = if *n == DVec3::ZERO { DVec3::X } else { *n };
+            let t = n.any_orthonormal_vector();
+            basis[v] = [n, t, n.cross(t)];
+        }
+    }
+}
+
 /// The Newton system $B^\top(H + \mu L\otimes I)B$ on the free DOFs (Definition 47), in a frame
 /// that separates normal from tangential motion.
 ///
@@ -1218,14 +1231,20 @@ impl NewtonSystem {
     /// Sets the free vertices' frames to (N, T₁, T₂) at `pos`.
     fn set_frames(&mut self, mesh: &SurfaceMesh, pos: &Positions) -> Result<(), MinimalError> {
         let normals = vertex_normals(mesh, pos)?;
-        for (v, n) in normals.as_slice().iter().enumerate() {
-            if self.free[v] {
-                let n = if *n == DVec3::ZERO { DVec3::X } else { *n };
-                let t = n.any_orthonormal_vector();
-                self.basis[v] = [n, t, n.cross(t)];
-            }
-        }
+        frame_free_vertices(&mut self.basis, &self.free, &normals);
         Ok(())
+    }
+
+    /// The frames [`NewtonSystem::set_frames`] would set at `pos`, leaving the system's own.
+    fn frames_at(
+        &self,
+        mesh: &SurfaceMesh,
+        pos: &Positions,
+    ) -> Result<Vec<[DVec3; 3]>, MinimalError> {
+        let normals = vertex_normals(mesh, pos)?;
+        let mut basis = self.basis.clone();
+        frame_free_vertices(&mut basis, &self.free, &normals);
+        Ok(basis)
     }
 
     fn operator(&self, mu: f64) -> Operator<'_> {
@@ -1309,9 +1328,18 @@ impl NewtonSystem {
     /// it is current, a chord step with the same matrix after it); the block-Jacobi step of the
     /// two blocks if the whole system has not been factored.
     fn coupled_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
+        self.coupled_step_in(&self.basis, g)
+    }
+
+    /// [`NewtonSystem::coupled_step`] in the frames `basis` instead of the system's.
+    fn coupled_step_in(
+        &self,
+        basis: &[[DVec3; 3]],
+        g: &VertexData<DVec3>,
+    ) -> Result<VertexData<DVec3>, MinimalError> {
         match &self.coupled {
-            Some(c) => c.step(&self.basis, g),
-            None => self.block_step(g),
+            Some(c) => c.step(basis, g),
+            None => self.block_step_in(basis, g),
         }
     }
 
@@ -1345,18 +1373,27 @@ impl NewtonSystem {
 
     /// The block-Jacobi step δ = −(N K_nn⁻¹ Nᵀ + R K_rr⁻¹ Rᵀ) g with both blocks' current
     /// factors, the two solves in parallel.
+    #[cfg(test)]
     fn block_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
+        self.block_step_in(&self.basis, g)
+    }
+
+    /// The block-Jacobi step with both blocks' factors as they are, their DOFs taken along the
+    /// frames `basis` (the system's, or those of a surface the factors were not made at).
+    fn block_step_in(
+        &self,
+        basis: &[[DVec3; 3]],
+        g: &VertexData<DVec3>,
+    ) -> Result<VertexData<DVec3>, MinimalError> {
         let mut xn = vec![0.0; self.normal.n_dofs];
         let mut xr = vec![0.0; self.rest.n_dofs];
-        self.normal.gather(&self.basis, g.as_slice(), &mut xn);
-        self.rest.gather(&self.basis, g.as_slice(), &mut xr);
+        self.normal.gather(basis, g.as_slice(), &mut xn);
+        self.rest.gather(basis, g.as_slice(), &mut xr);
         xn.iter_mut().chain(xr.iter_mut()).for_each(|a| *a = -*a);
         solve_two(&self.normal, &mut xn, &self.rest, &mut xr)?;
         let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
-        self.normal
-            .scatter_add(&self.basis, &xn, delta.as_mut_slice());
-        self.rest
-            .scatter_add(&self.basis, &xr, delta.as_mut_slice());
+        self.normal.scatter_add(basis, &xn, delta.as_mut_slice());
+        self.rest.scatter_add(basis, &xr, delta.as_mut_slice());
         Ok(delta)
     }
 
@@ -1683,7 +1720,10 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
             break Ok(NewtonEnd::Done(stop));
         };
         let (trial, gradient) = if stage == Stage::Full {
-            let (x, g) = chord_corrections(run, mesh, &sys, trial)?;
+            // Rounds of corrections in the corrected surface's frames where Newton converges
+            // quadratically; the single correction in the step's frames elsewhere.
+            let rounds = t == 1.0 && run.ratio() <= CHORD_ROUNDS_RATIO && !sys.coupled_current;
+            let (x, g) = chord_corrections(run, mesh, &sys, trial, rounds)?;
             (x, Some(g))
         } else {
             (trial, None)
@@ -1784,22 +1824,31 @@ impl Progress {
 /// Four times the longest of a converging run.
 const STALL_ITERATIONS: usize = 200;
 
-/// After a full step $x_1$, chord corrections with the step's own factorisations and frames, each
-/// kept if it lowers the free gradient norm without raising the area:
+/// After a full step $x_1$, chord corrections with the step's own factorisations, each kept if
+/// it lowers the free gradient norm without raising the area:
 ///
-/// 1. one block-Jacobi step $x_2 = x_1 - (N K_{nn}^{-1}N^\top + R K_{rr}^{-1}R^\top)
-///    \nabla\operatorname{area}(x_1)$: one more preconditioned iteration on what the
-///    conjugate gradients left, tangential part included (the tangential Schur complement is
-///    close to $K_{rr}$). After a long step it is rejected: the frames have turned with the
-///    surface, and $K_{rr}$'s small eigenvalues amplify the normal error seen in them.
-///    After a step with the whole system's factorisation it is the chord step
-///    $x_2 = x_1 - BK^{-1}B^\top\nabla\operatorname{area}(x_1)$ with that factor instead.
-/// 2. normal steps $x_{k+1} = x_k - N K_{nn}^{-1}N^\top\nabla\operatorname{area}(x_k)$ while
-///    they at least halve it. A long tangential step leaves the vertices off the surface by
-///    about κ|δ|²/2, which shows as a normal gradient; each costs a back-substitution.
+/// 1. one block-Jacobi step $x \leftarrow x - (N K_{nn}^{-1}N^\top + R K_{rr}^{-1}R^\top)
+///    \nabla\operatorname{area}(x)$: one more preconditioned iteration on what the conjugate
+///    gradients left, tangential part included (the tangential Schur complement is close to
+///    $K_{rr}$). With the whole system's factorisation current it is the chord step
+///    $x \leftarrow x - BK^{-1}B^\top\nabla\operatorname{area}(x)$ with that factor instead.
+/// 2. normal steps $x \leftarrow x - N K_{nn}^{-1}N^\top\nabla\operatorname{area}(x)$ (in the
+///    step's frames) while they at least halve the norm. A long tangential step leaves the
+///    vertices off the surface by about κ|δ|²/2, which shows as a normal gradient; each costs a
+///    back-substitution.
 ///
-/// On the 50k catenoid the block step ends the run one full step earlier: without it the
-/// tangential residual of the second full step stays at 1.5× the target.
+/// Without `rounds`, that is all, and the block step's DOFs lie along the step's own frames.
+/// After a long step it is then rejected (the 50k and 200k catenoids' first full steps): the
+/// frames have turned with the surface, and $K_{rr}$'s small eigenvalues amplify the normal
+/// gradient seen in them.
+///
+/// With `rounds`, the block step's DOFs lie along the frames of the surface x it corrects, and a
+/// round (block step, then normal steps) that halves the norm is followed by another, up to
+/// [`MAX_CORRECTIONS`] steps in all. The rounds converge linearly, each 10–20× on the catenoid,
+/// at a fraction of a full step's cost: the 10k and 50k catenoids end after one full step
+/// instead of three and two, the 200k one after one instead of two (ten corrections, 0.45 s,
+/// against the second full step's 0.45 s and its own corrections). The caller asks for rounds
+/// only where Newton converges quadratically ([`CHORD_ROUNDS_RATIO`]).
 ///
 /// Returns the corrected surface and its area gradient.
 fn chord_corrections(
@@ -1807,6 +1856,7 @@ fn chord_corrections(
     mesh: &SurfaceMesh,
     sys: &NewtonSystem,
     x1: Positions,
+    rounds: bool,
 ) -> Result<(Positions, VertexData<DVec3>), MinimalError> {
     let conditions = &run.problem.conditions;
     let mut x = x1;
@@ -1814,15 +1864,26 @@ fn chord_corrections(
     let mut norm = free_gradient_norm(conditions, &g);
     // Nothing to correct once the full step has converged.
     let done = run.settings.tolerance * run.initial_gradient_norm;
-    for k in 0..MAX_CORRECTIONS {
+    let mut block = true;
+    let mut round_start = norm;
+    for _ in 0..MAX_CORRECTIONS {
         if norm <= done {
             break;
         }
-        let block = k == 0;
-        let delta = if block && sys.coupled_current {
-            sys.coupled_step(&g)?
-        } else if block {
-            sys.block_step(&g)?
+        let delta = if block {
+            round_start = norm;
+            let own;
+            let frames = if rounds {
+                own = sys.frames_at(mesh, &x)?;
+                &own
+            } else {
+                &sys.basis
+            };
+            if sys.coupled_current {
+                sys.coupled_step_in(frames, &g)?
+            } else {
+                sys.block_step_in(frames, &g)?
+            }
         } else {
             sys.normal_step(&g)?
         };
@@ -1846,15 +1907,34 @@ fn chord_corrections(
                 (x, g, norm) = (next, g_next, norm_next);
             }
         }
-        if gain > 0.5 && !block {
+        // The normal steps have stalled: another round if this one halved the norm.
+        if !block && gain > 0.5 {
+            if rounds && norm <= 0.5 * round_start {
+                block = true;
+                continue;
+            }
             break;
         }
+        block = false;
     }
     Ok((x, g))
 }
 
-/// Chord corrections after a full step, at most (see [`chord_corrections`]).
-const MAX_CORRECTIONS: usize = 6;
+/// Chord corrections after a full step, at most (see [`chord_corrections`]): the 200k catenoid's
+/// first full step takes 10 (three rounds).
+const MAX_CORRECTIONS: usize = 16;
+
+/// Gradient ratio at the start of a full step up to which its chord corrections come in rounds
+/// ([`chord_corrections`]), if the step was taken whole (t = 1) without the whole system's
+/// factorisation. The catenoid's first full steps start at 3.8e-5 (10k vertices), 6.5e-5 (50k)
+/// and 1.2e-6 (200k). On the flip-heavy set (`benches/flip_heavy_sweep.py --set all`, 49
+/// problems, 2026-12-24, each variant against the same base of 8127 iterations in one run),
+/// where most steps are damped steps between flips, rounds there cut the iterations to 7771 and
+/// the solve time 133 → 121 s, with the same area in 45 problems. At 1e-3: 7463 iterations
+/// but the area changed in 32 problems (22 higher), and Enneper at three levels took 21 s
+/// against 9. In coupled steps too: 8423 at 1e-4, 8650 at 1e-6. After every full step: 8719
+/// (coupled steps left alone) and 8835 iterations, 162 and 166 s against 133 and 125.
+const CHORD_ROUNDS_RATIO: f64 = 1e-4;
 
 /// The surface $x + t\,\delta$.
 fn displaced(x: &Positions, delta: &VertexData<DVec3>, t: f64) -> Positions {
