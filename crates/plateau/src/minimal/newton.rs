@@ -1931,9 +1931,10 @@ const MAX_CORRECTIONS: usize = 16;
 /// problems, 2026-12-24, each variant against the same base of 8127 iterations in one run),
 /// where most steps are damped steps between flips, rounds there cut the iterations to 7771 and
 /// the solve time 133 → 121 s, with a lower area in 3 problems and a higher one in 3. At 1e-3:
-/// 7463 iterations but the area changed in 34 problems (22 higher), and Enneper at three levels took 21 s
-/// against 9. In coupled steps too: 8423 at 1e-4, 8650 at 1e-6. After every full step: 8719
-/// (coupled steps left alone) and 8835 iterations, 162 and 166 s against 133 and 125.
+/// 7463 iterations but the area changed in 34 problems (22 higher), and Enneper at three
+/// levels took 21 s against 9. In coupled steps too: 8423 at 1e-4, 8650 at 1e-6. After every
+/// full step: 8719 (coupled steps left alone) and 8835 iterations, 162 and 166 s against 133
+/// and 125 (`benches/results/2026-12-24-chord-rounds.md`).
 const CHORD_ROUNDS_RATIO: f64 = 1e-4;
 
 /// The surface $x + t\,\delta$.
