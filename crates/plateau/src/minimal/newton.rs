@@ -1527,8 +1527,9 @@ pub(crate) const MAX_DAMPING: f64 = 1e8;
 /// Smallest damping: below it μ L is lost in round-off against H.
 const MIN_DAMPING: f64 = 1e-12;
 /// A step is a normal step while the normal part of the gradient exceeds this multiple of the
-/// rest (and each normal step at least halves it). On the 50k catenoid 10 takes 3 normal and 3
-/// full steps, where 1 or 3 took 4 and 3.
+/// rest (and each normal step at least halves it). On the 50k catenoid 10 took 3 normal and 3
+/// full steps, where 1 or 3 took 4 and 3 (measured before the chord rounds of
+/// [`CHORD_ROUNDS_RATIO`], with which it takes 3 normal steps and 1 full step).
 const NORMAL_STAGE_RATIO: f64 = 10.0;
 /// Conjugate-gradient iterations per full step above which both blocks are refactored at the
 /// next full step (their factors are otherwise kept from step to step as preconditioners).
