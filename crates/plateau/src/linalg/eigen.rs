@@ -478,7 +478,7 @@ fn inertia_certifies(
             return Err(SolveError::Singular.into());
         }
         let bordered = Bordered::new(|x| f.solve(x), constraints.to_vec(), l.nrows())?;
-        Ok(f.negative_pivots().saturating_sub(bordered.negative_schur))
+        bordered.restricted_negative(f.negative_pivots())
     };
     count().is_ok_and(|c| c == j)
 }
@@ -542,7 +542,7 @@ pub(crate) struct Bordered {
     z: Vec<Vec<f64>>,
     s_inv: Mat<f64>,
     /// $n_-(S)$, for Haynsworth's formula: $n_-(A|_{\ker C^\top}) = n_-(A) - n_-(S)$.
-    pub(crate) negative_schur: usize,
+    negative_schur: usize,
 }
 
 impl Bordered {
@@ -584,6 +584,15 @@ impl Bordered {
             s_inv,
             negative_schur,
         })
+    }
+
+    /// Haynsworth's count $n_-(A|_{\ker C^\top}) = n_-(A) - n_-(S)$ from the number `negative`
+    /// of A's negative eigenvalues; [`SolveError::Singular`] if $n_-(S)$ exceeds it, which no
+    /// exact inertia allows (A or S is then too near singular for the counts to be trusted).
+    pub(crate) fn restricted_negative(&self, negative: usize) -> Result<usize, EigenError> {
+        negative
+            .checked_sub(self.negative_schur)
+            .ok_or_else(|| SolveError::Singular.into())
     }
 
     /// $x \leftarrow x - Z S^{-1} C^\top x$: a solve with A becomes the bordered solve, and
@@ -866,7 +875,7 @@ pub(crate) fn eigs_shift_invert_on(
     let bordered = Bordered::new(|x| factor.solve(x), constraints, n)?;
     let factorization = factor.kind();
     let below_shift = match factorization {
-        ShiftFactorization::Ldlt => factor.negative_pivots() - bordered.negative_schur,
+        ShiftFactorization::Ldlt => bordered.restricted_negative(factor.negative_pivots())?,
         _ => 0,
     };
     let l_norm = sym_lower_norm1(l);
@@ -1267,6 +1276,32 @@ mod tests {
             SparseColMat::try_new_from_triplets(a * b, a * b, &t).unwrap(),
             e,
         )
+    }
+
+    #[test]
+    fn haynsworth_counts_the_restricted_negative_eigenvalues_and_refuses_an_impossible_count() {
+        // A = diag(−1, 2, 3) with the constraint c = e₀: S = cᵀA⁻¹c = −1 < 0, and A restricted to
+        // ker cᵀ (diag(2, 3)) has no negative eigenvalue: n₋(A) − n₋(S) = 1 − 1 = 0.
+        let d = [-1.0, 2.0, 3.0];
+        let solve = |mut x: MatMut<'_, f64>| {
+            for (i, di) in d.iter().enumerate() {
+                x[(i, 0)] /= di;
+            }
+            Ok(())
+        };
+        let b = Bordered::new(solve, vec![vec![1.0, 0.0, 0.0]], 3).unwrap();
+        assert_eq!(b.negative_schur, 1);
+        assert_eq!(b.restricted_negative(1).unwrap(), 0);
+        // With e₁ instead, S = 1/2 > 0 and the restriction diag(−1, 3) keeps A's one.
+        let b = Bordered::new(solve, vec![vec![0.0, 1.0, 0.0]], 3).unwrap();
+        assert_eq!(b.restricted_negative(1).unwrap(), 1);
+        // A count of A's negative eigenvalues below n₋(S) is inconsistent: an error, not a
+        // wrapped or clamped count.
+        let b = Bordered::new(solve, vec![vec![1.0, 0.0, 0.0]], 3).unwrap();
+        assert!(matches!(
+            b.restricted_negative(0),
+            Err(EigenError::Solve(SolveError::Singular))
+        ));
     }
 
     #[test]

@@ -512,7 +512,7 @@ pub fn morse_index(
         orthonormal_constraints(&constraints, m)?,
         m,
     )?;
-    let index = ldlt.negative_pivots() - bordered.negative_schur;
+    let index = bordered.restricted_negative(ldlt.negative_pivots())?;
     let pivot_ratio = ldlt
         .pivot_ratio()
         .expect("an LDLᵀ factorisation has pivots");
