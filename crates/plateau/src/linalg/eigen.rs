@@ -37,7 +37,10 @@
 //! nearer σ than its k-th. On the converged 200k-vertex catenoid the count (one factorisation,
 //! ~0.3 s) replaced the expansion's 20 solves (~0.6 s): `plateau index` 3.41 → 2.69 s (medians
 //! of 5 alternating runs, same output); at 10k and 50k the catenoid's sixth eigenvalue is double
-//! with its copy not yet converged, and the expansion verifies as before.
+//! with its copy not yet converged, and the expansion verifies as before. Which case a run meets
+//! depends on σ: with the index's σ at the bottom of its bracket (`minimal::index`, the search's
+//! factor kept) it is the other way round at 10k and 200k (certified at 10k; at 200k the
+//! expansion, 46 solves against 36).
 //!
 //! **Constraints.** With linear constraints $C^\top u = 0$ (C of full column rank k, made
 //! orthonormal here) the problem is $L u - \lambda M u \in \operatorname{range} C$, $C^\top u = 0$:
