@@ -1328,18 +1328,9 @@ impl NewtonSystem {
     /// it is current, a chord step with the same matrix after it); the block-Jacobi step of the
     /// two blocks if the whole system has not been factored.
     fn coupled_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
-        self.coupled_step_in(&self.basis, g)
-    }
-
-    /// [`NewtonSystem::coupled_step`] in the frames `basis` instead of the system's.
-    fn coupled_step_in(
-        &self,
-        basis: &[[DVec3; 3]],
-        g: &VertexData<DVec3>,
-    ) -> Result<VertexData<DVec3>, MinimalError> {
         match &self.coupled {
-            Some(c) => c.step(basis, g),
-            None => self.block_step_in(basis, g),
+            Some(c) => c.step(&self.basis, g),
+            None => self.block_step(g),
         }
     }
 
@@ -1373,7 +1364,6 @@ impl NewtonSystem {
 
     /// The block-Jacobi step δ = −(N K_nn⁻¹ Nᵀ + R K_rr⁻¹ Rᵀ) g with both blocks' current
     /// factors, the two solves in parallel.
-    #[cfg(test)]
     fn block_step(&self, g: &VertexData<DVec3>) -> Result<VertexData<DVec3>, MinimalError> {
         self.block_step_in(&self.basis, g)
     }
@@ -1849,7 +1839,8 @@ const STALL_ITERATIONS: usize = 200;
 /// at a fraction of a full step's cost: the 10k and 50k catenoids end after one full step
 /// instead of three and two, the 200k one after one instead of two (ten corrections, 0.45 s,
 /// against the second full step's 0.45 s and its own corrections). The caller asks for rounds
-/// only where Newton converges quadratically ([`CHORD_ROUNDS_RATIO`]).
+/// only where Newton converges quadratically ([`CHORD_ROUNDS_RATIO`]), and never with the whole
+/// system's factorisation current.
 ///
 /// Returns the corrected surface and its area gradient.
 fn chord_corrections(
@@ -1873,17 +1864,13 @@ fn chord_corrections(
         }
         let delta = if block {
             round_start = norm;
-            let own;
-            let frames = if rounds {
-                own = sys.frames_at(mesh, &x)?;
-                &own
-            } else {
-                &sys.basis
-            };
+            // Rounds are never asked for with the whole system's factor current.
             if sys.coupled_current {
-                sys.coupled_step_in(frames, &g)?
+                sys.coupled_step(&g)?
+            } else if rounds {
+                sys.block_step_in(&sys.frames_at(mesh, &x)?, &g)?
             } else {
-                sys.block_step_in(frames, &g)?
+                sys.block_step(&g)?
             }
         } else {
             sys.normal_step(&g)?
