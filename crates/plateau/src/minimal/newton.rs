@@ -1336,10 +1336,15 @@ impl NewtonSystem {
 
     /// The 2-norms of the normal and the rest components of a gradient.
     fn split_norms(&self, g: &VertexData<DVec3>) -> (f64, f64) {
+        self.split_norms_in(&self.basis, g)
+    }
+
+    /// [`NewtonSystem::split_norms`] along the frames `basis`.
+    fn split_norms_in(&self, basis: &[[DVec3; 3]], g: &VertexData<DVec3>) -> (f64, f64) {
         let mut n = vec![0.0; self.normal.n_dofs];
         let mut r = vec![0.0; self.rest.n_dofs];
-        self.normal.gather(&self.basis, g.as_slice(), &mut n);
-        self.rest.gather(&self.basis, g.as_slice(), &mut r);
+        self.normal.gather(basis, g.as_slice(), &mut n);
+        self.rest.gather(basis, g.as_slice(), &mut r);
         let norm = |x: &[f64]| x.iter().map(|a| a * a).sum::<f64>().sqrt();
         (norm(&n), norm(&r))
     }
@@ -1835,12 +1840,14 @@ const STALL_ITERATIONS: usize = 200;
 ///
 /// With `rounds`, the block step's DOFs lie along the frames of the surface x it corrects, and a
 /// round (block step, then normal steps) that halves the norm is followed by another, up to
-/// [`MAX_CORRECTIONS`] steps in all. The rounds converge linearly, each 10–20× on the catenoid,
-/// at a fraction of a full step's cost: the 10k and 50k catenoids end after one full step
-/// instead of three and two, the 200k one after one instead of two (ten corrections, 0.45 s,
-/// against the second full step's 0.45 s and its own corrections). The caller asks for rounds
-/// only where Newton converges quadratically ([`CHORD_ROUNDS_RATIO`]), and never with the whole
-/// system's factorisation current.
+/// [`MAX_CORRECTIONS`] steps in all. A round's normal steps stop where one does not halve the
+/// norm, or earlier, where the gradient at x split along x's frames is no longer mostly normal
+/// ([`NORMAL_CHORD_SHARE`]): a normal step removes the normal part only. The rounds converge
+/// linearly, each 10–20× on the catenoid, at a fraction of a full step's cost: the 10k and 50k
+/// catenoids end after one full step instead of three and two, the 200k one after one instead
+/// of two (seven corrections in three rounds). The caller asks for rounds only where Newton
+/// converges quadratically ([`CHORD_ROUNDS_RATIO`]), and never with the whole system's
+/// factorisation current.
 ///
 /// Returns the corrected surface and its area gradient.
 fn chord_corrections(
@@ -1854,6 +1861,12 @@ fn chord_corrections(
     let mut x = x1;
     let mut g = geometry::area_gradient(mesh, &x);
     let mut norm = free_gradient_norm(conditions, &g);
+    // With rounds, the frames of x (those of each accepted correction come with its checks).
+    let mut frames = if rounds {
+        Some(sys.frames_at(mesh, &x)?)
+    } else {
+        None
+    };
     // Nothing to correct once the full step has converged.
     let done = run.settings.tolerance * run.initial_gradient_norm;
     let mut block = true;
@@ -1862,51 +1875,78 @@ fn chord_corrections(
         if norm <= done {
             break;
         }
-        let delta = if block {
-            round_start = norm;
-            // Rounds are never asked for with the whole system's factor current.
-            if sys.coupled_current {
-                sys.coupled_step(&g)?
-            } else if rounds {
-                sys.block_step_in(&sys.frames_at(mesh, &x)?, &g)?
-            } else {
-                sys.block_step(&g)?
-            }
-        } else {
-            sys.normal_step(&g)?
+        let delta = match (&frames, block) {
+            (_, false) => sys.normal_step(&g)?,
+            (Some(frames), true) => sys.block_step_in(frames, &g)?,
+            (None, true) if sys.coupled_current => sys.coupled_step(&g)?,
+            (None, true) => sys.block_step(&g)?,
         };
         let next = displaced(&x, &delta, 1.0);
         let mut gain = f64::INFINITY;
-        // The checks on one thread, the new gradient (needed if they pass) on the other.
-        let (acceptable, g_next) = rayon::join(
+        // The checks (and, with rounds, the new frames) on one thread, the new gradient on the
+        // other; both are needed only if the checks pass.
+        let (checked, g_next) = rayon::join(
             || {
                 let tol = run.settings.degenerate_tolerance;
-                geometry::degenerate_faces(mesh, &next, tol).is_empty() && {
+                let acceptable = geometry::degenerate_faces(mesh, &next, tol).is_empty() && {
                     let (change, scale) = area_change_and_scale(mesh, &x, &delta, 1.0);
                     change <= 1e3 * f64::EPSILON * scale
+                };
+                match (acceptable, rounds) {
+                    (false, _) => None,
+                    (true, false) => Some(None),
+                    // Frames that cannot be computed reject the correction.
+                    (true, true) => sys.frames_at(mesh, &next).ok().map(Some),
                 }
             },
             || geometry::area_gradient(mesh, &next),
         );
-        if acceptable {
+        if let Some(frames_next) = checked {
             let norm_next = free_gradient_norm(conditions, &g_next);
             if norm_next < norm {
                 gain = norm_next / norm;
                 (x, g, norm) = (next, g_next, norm_next);
+                if frames_next.is_some() {
+                    frames = frames_next;
+                }
             }
         }
-        // The normal steps have stalled: another round if this one halved the norm.
-        if !block && gain > 0.5 {
-            if rounds && norm <= 0.5 * round_start {
-                block = true;
-                continue;
+        let halved = gain <= 0.5;
+        match &frames {
+            Some(frames) => {
+                // A block step is followed by a normal step, a normal step by another while it
+                // halved the norm and the normal part of the gradient still dominates.
+                block = !block
+                    && (!halved || {
+                        let (normal, rest) = sys.split_norms_in(frames, &g);
+                        normal <= NORMAL_CHORD_SHARE * rest
+                    });
+                // Another round only if this one halved the norm.
+                if block {
+                    if norm > 0.5 * round_start {
+                        break;
+                    }
+                    round_start = norm;
+                }
             }
-            break;
+            // The normal steps have stalled.
+            None if !block && !halved => break,
+            None => block = false,
         }
-        block = false;
     }
     Ok((x, g))
 }
+
+/// In the rounds of [`chord_corrections`], a normal step that halved the norm is followed by
+/// another only if the normal part of the gradient still exceeds this multiple of the rest
+/// (2-norms, in the frames of the surface corrected); otherwise the next round begins. On the
+/// 10k, 50k and 200k catenoids the normal steps that halved the norm came at ratios 4.4–3200,
+/// those that did not (gaining 0.8–0.97) at 0.18–0.75: the ratio leaves out the latter, 11 → 8
+/// corrections at 10k, 10 → 8 at 50k, 10 → 7 at 200k. On the flip-heavy set
+/// (`benches/flip_heavy_sweep.py --set all`, 49 problems, 2026-12-24) 7771 → 7767 iterations,
+/// 4 problems changed; choosing block or normal steps by this ratio throughout, also right after
+/// a block step, took 8270 (`benches/results/2026-12-24-chord-split.md`).
+const NORMAL_CHORD_SHARE: f64 = 2.0;
 
 /// Chord corrections after a full step, at most (see [`chord_corrections`]): the 200k catenoid's
 /// first full step takes 10 (three rounds).
