@@ -1861,12 +1861,15 @@ fn chord_corrections(
     let mut x = x1;
     let mut g = geometry::area_gradient(mesh, &x);
     let mut norm = free_gradient_norm(conditions, &g);
-    // With rounds, the frames of x (those of each accepted correction come with its checks).
+    // With rounds, the frames of x: those of an accepted normal step come with its checks
+    // (the next choice needs them), those after a block step are computed when needed (the
+    // next step is a normal step, which does not).
     let mut frames = if rounds {
         Some(sys.frames_at(mesh, &x)?)
     } else {
         None
     };
+    let mut frames_current = true;
     // Nothing to correct once the full step has converged.
     let done = run.settings.tolerance * run.initial_gradient_norm;
     let mut block = true;
@@ -1874,6 +1877,10 @@ fn chord_corrections(
     for _ in 0..MAX_CORRECTIONS {
         if norm <= done {
             break;
+        }
+        if block && !frames_current && frames.is_some() {
+            frames = Some(sys.frames_at(mesh, &x)?);
+            frames_current = true;
         }
         let delta = match (&frames, block) {
             (_, false) => sys.normal_step(&g)?,
@@ -1883,8 +1890,9 @@ fn chord_corrections(
         };
         let next = displaced(&x, &delta, 1.0);
         let mut gain = f64::INFINITY;
-        // The checks (and, with rounds, the new frames) on one thread, the new gradient on the
-        // other; both are needed only if the checks pass.
+        // The checks (and, after a normal step in rounds, the new frames) on one thread, the new
+        // gradient on the other; both are needed only if the checks pass.
+        let with_frames = rounds && !block;
         let (checked, g_next) = rayon::join(
             || {
                 let tol = run.settings.degenerate_tolerance;
@@ -1892,7 +1900,7 @@ fn chord_corrections(
                     let (change, scale) = area_change_and_scale(mesh, &x, &delta, 1.0);
                     change <= 1e3 * f64::EPSILON * scale
                 };
-                match (acceptable, rounds) {
+                match (acceptable, with_frames) {
                     (false, _) => None,
                     (true, false) => Some(None),
                     // Frames that cannot be computed reject the correction.
@@ -1906,7 +1914,8 @@ fn chord_corrections(
             if norm_next < norm {
                 gain = norm_next / norm;
                 (x, g, norm) = (next, g_next, norm_next);
-                if frames_next.is_some() {
+                frames_current = frames_next.is_some();
+                if frames_current {
                     frames = frames_next;
                 }
             }
