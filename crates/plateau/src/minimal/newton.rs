@@ -2673,6 +2673,48 @@ mod tests {
     }
 
     #[test]
+    fn the_gradient_splits_orthogonally_along_the_frames_of_another_surface() {
+        // The chord rounds choose their next step by the gradient's normal and tangential
+        // 2-norms along the frames of the surface being corrected, not the system's own.
+        let (mesh, a) = test_util::grid(6, 5, 0.2, 0.35, 3);
+        let conditions = super::super::pinkall_polthier::boundary_fixed(&mesh, &a);
+        let mut sys = NewtonSystem::new(&mesh, &conditions, &a, NewtonOrdering::Auto).unwrap();
+        sys.set_frames(&mesh, &a).unwrap();
+        let own = sys.basis.clone();
+        let b: Positions = a
+            .as_slice()
+            .iter()
+            .zip(&conditions)
+            .map(|(p, c)| match c {
+                Condition::Free => *p + DVec3::new(0.0, 0.0, 0.3 * (3.0 * p.x).sin() * p.y),
+                _ => *p,
+            })
+            .collect();
+        let frames = sys.frames_at(&mesh, &b).unwrap();
+        assert_eq!(sys.basis, own, "frames_at leaves the system's frames");
+        let g = geometry::area_gradient(&mesh, &b);
+        let (normal, rest) = sys.split_norms_in(&frames, &g);
+        let normals = vertex_normals(&mesh, &b).unwrap();
+        let (mut total, mut along) = (0.0, 0.0);
+        for ((gv, nv), c) in g.as_slice().iter().zip(normals.as_slice()).zip(&conditions) {
+            if *c == Condition::Free {
+                total += gv.length_squared();
+                along += gv.dot(*nv).powi(2);
+            }
+        }
+        // Pythagoras in orthonormal frames, the normal part along the vertex normals of b.
+        assert!(total > 1e-6, "{total}");
+        assert!((normal * normal + rest * rest - total).abs() < 1e-12 * total);
+        assert!((normal * normal - along).abs() < 1e-12 * total);
+        // Along a's frames the same gradient splits otherwise (the surface was bent).
+        let (normal_a, _) = sys.split_norms(&g);
+        assert!(
+            (normal_a - normal).abs() > 1e-3 * normal,
+            "{normal_a} vs {normal}"
+        );
+    }
+
+    #[test]
     fn block_preconditioned_full_step_is_the_exact_newton_step() {
         // Conjugate gradients with the two blocks as preconditioner, to a tight tolerance, give
         // the solution of the whole reduced system; the normal step solves the normal block.
