@@ -877,6 +877,18 @@ impl<T: FactorScalar> Block<T> {
 
     /// `out[dof(v, a)] = ⟨frame vector a of v, field[v]⟩`, in parallel over chunks of
     /// [`VERTEX_CHUNK`] vertices.
+    /// The 2-norm of what [`Block::gather`] would write, summed in the same order.
+    fn norm_along(&self, basis: &[[DVec3; 3]], field: &[DVec3]) -> f64 {
+        let mut sum = 0.0;
+        for (v, &k) in self.k.iter().enumerate() {
+            for a in 0..k {
+                let c = basis[v][self.first[v] + a].dot(field[v]);
+                sum += c * c;
+            }
+        }
+        sum.sqrt()
+    }
+
     fn gather(&self, basis: &[[DVec3; 3]], field: &[DVec3], out: &mut [f64]) {
         // The DOFs of a chunk of vertices are contiguous: split `out` at the chunks' first DOFs.
         let mut parts = Vec::with_capacity(self.k.len().div_ceil(VERTEX_CHUNK));
@@ -1341,12 +1353,11 @@ impl NewtonSystem {
 
     /// [`NewtonSystem::split_norms`] along the frames `basis`.
     fn split_norms_in(&self, basis: &[[DVec3; 3]], g: &VertexData<DVec3>) -> (f64, f64) {
-        let mut n = vec![0.0; self.normal.n_dofs];
-        let mut r = vec![0.0; self.rest.n_dofs];
-        self.normal.gather(basis, g.as_slice(), &mut n);
-        self.rest.gather(basis, g.as_slice(), &mut r);
-        let norm = |x: &[f64]| x.iter().map(|a| a * a).sum::<f64>().sqrt();
-        (norm(&n), norm(&r))
+        let g = g.as_slice();
+        rayon::join(
+            || self.normal.norm_along(basis, g),
+            || self.rest.norm_along(basis, g),
+        )
     }
 
     /// The normal chord step δ = −N K_nn⁻¹ Nᵀg on the free vertices, zero elsewhere, with the
@@ -1890,25 +1901,29 @@ fn chord_corrections(
         };
         let next = displaced(&x, &delta, 1.0);
         let mut gain = f64::INFINITY;
-        // The checks (and, after a normal step in rounds, the new frames) on one thread, the new
-        // gradient on the other; both are needed only if the checks pass.
+        // The checks on one thread; the new gradient (and, after a normal step in rounds, the
+        // new frames) on the other, needed only if the checks pass.
         let with_frames = rounds && !block;
-        let (checked, g_next) = rayon::join(
+        let (acceptable, (g_next, frames_next)) = rayon::join(
             || {
                 let tol = run.settings.degenerate_tolerance;
-                let acceptable = geometry::degenerate_faces(mesh, &next, tol).is_empty() && {
+                geometry::degenerate_faces(mesh, &next, tol).is_empty() && {
                     let (change, scale) = area_change_and_scale(mesh, &x, &delta, 1.0);
                     change <= 1e3 * f64::EPSILON * scale
-                };
-                match (acceptable, with_frames) {
-                    (false, _) => None,
-                    (true, false) => Some(None),
-                    // Frames that cannot be computed reject the correction.
-                    (true, true) => sys.frames_at(mesh, &next).ok().map(Some),
                 }
             },
-            || geometry::area_gradient(mesh, &next),
+            || {
+                let frames = with_frames.then(|| sys.frames_at(mesh, &next));
+                (geometry::area_gradient(mesh, &next), frames)
+            },
         );
+        // Frames that cannot be computed reject the correction.
+        let checked = match frames_next {
+            _ if !acceptable => None,
+            None => Some(None),
+            Some(Ok(frames)) => Some(Some(frames)),
+            Some(Err(_)) => None,
+        };
         if let Some(frames_next) = checked {
             let norm_next = free_gradient_norm(conditions, &g_next);
             if norm_next < norm {
