@@ -2621,6 +2621,18 @@ mod tests {
         k
     }
 
+    /// The free vertices of the surface `a` moved along z by `amplitude` · sin 3x · y.
+    fn bent(a: &Positions, conditions: &[Condition], amplitude: f64) -> Positions {
+        a.as_slice()
+            .iter()
+            .zip(conditions)
+            .map(|(p, c)| match c {
+                Condition::Free => *p + DVec3::new(0.0, 0.0, amplitude * (3.0 * p.x).sin() * p.y),
+                _ => *p,
+            })
+            .collect()
+    }
+
     #[test]
     fn a_kept_normal_factor_gives_the_newton_step_of_the_new_surface() {
         let (mesh, a) = test_util::grid(6, 5, 0.2, 0.35, 3);
@@ -2631,15 +2643,7 @@ mod tests {
         sys.linearise_normal(&mesh, &a, 1).unwrap();
         assert!(sys.factor_normal_only(mu, true).unwrap());
         // A second surface: the interior bent out of the first.
-        let b: Positions = a
-            .as_slice()
-            .iter()
-            .zip(&conditions)
-            .map(|(p, c)| match c {
-                Condition::Free => *p + DVec3::new(0.0, 0.0, 0.05 * (3.0 * p.x).sin() * p.y),
-                _ => *p,
-            })
-            .collect();
+        let b = bent(&a, &conditions, 0.05);
         sys.set_frames(&mesh, &b).unwrap();
         sys.linearise_normal(&mesh, &b, 2).unwrap();
         sys.linearise(&mesh, &b, 2).unwrap();
@@ -2696,15 +2700,7 @@ mod tests {
         let mut sys = NewtonSystem::new(&mesh, &conditions, &a, NewtonOrdering::Auto).unwrap();
         sys.set_frames(&mesh, &a).unwrap();
         let own = sys.basis.clone();
-        let b: Positions = a
-            .as_slice()
-            .iter()
-            .zip(&conditions)
-            .map(|(p, c)| match c {
-                Condition::Free => *p + DVec3::new(0.0, 0.0, 0.3 * (3.0 * p.x).sin() * p.y),
-                _ => *p,
-            })
-            .collect();
+        let b = bent(&a, &conditions, 0.3);
         let frames = sys.frames_at(&mesh, &b).unwrap();
         assert_eq!(sys.basis, own, "frames_at leaves the system's frames");
         let g = geometry::area_gradient(&mesh, &b);
