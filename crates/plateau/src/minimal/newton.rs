@@ -875,9 +875,8 @@ impl<T: FactorScalar> Block<T> {
         Ok(Some(delta))
     }
 
-    /// `out[dof(v, a)] = ⟨frame vector a of v, field[v]⟩`, in parallel over chunks of
-    /// [`VERTEX_CHUNK`] vertices.
-    /// The 2-norm of what [`Block::gather`] would write, summed in the same order.
+    /// The 2-norm of what [`Block::gather`] would write, summed in DOF order (without the
+    /// vector).
     fn norm_along(&self, basis: &[[DVec3; 3]], field: &[DVec3]) -> f64 {
         let mut sum = 0.0;
         for (v, &k) in self.k.iter().enumerate() {
@@ -889,6 +888,8 @@ impl<T: FactorScalar> Block<T> {
         sum.sqrt()
     }
 
+    /// `out[dof(v, a)] = ⟨frame vector a of v, field[v]⟩`, in parallel over chunks of
+    /// [`VERTEX_CHUNK`] vertices.
     fn gather(&self, basis: &[[DVec3; 3]], field: &[DVec3], out: &mut [f64]) {
         // The DOFs of a chunk of vertices are contiguous: split `out` at the chunks' first DOFs.
         let mut parts = Vec::with_capacity(self.k.len().div_ceil(VERTEX_CHUNK));
@@ -1918,11 +1919,10 @@ fn chord_corrections(
             },
         );
         // Frames that cannot be computed reject the correction.
-        let checked = match frames_next {
-            _ if !acceptable => None,
-            None => Some(None),
-            Some(Ok(frames)) => Some(Some(frames)),
-            Some(Err(_)) => None,
+        let checked = match (acceptable, frames_next) {
+            (false, _) | (true, Some(Err(_))) => None,
+            (true, None) => Some(None),
+            (true, Some(Ok(frames))) => Some(Some(frames)),
         };
         if let Some(frames_next) = checked {
             let norm_next = free_gradient_norm(conditions, &g_next);
@@ -1973,7 +1973,7 @@ fn chord_corrections(
 const NORMAL_CHORD_SHARE: f64 = 2.0;
 
 /// Chord corrections after a full step, at most (see [`chord_corrections`]): the 200k catenoid's
-/// first full step takes 10 (three rounds).
+/// first full step takes 7 (three rounds).
 const MAX_CORRECTIONS: usize = 16;
 
 /// Gradient ratio at the start of a full step up to which its chord corrections come in rounds
