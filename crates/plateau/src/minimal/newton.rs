@@ -22,7 +22,8 @@
 //! then *full steps*: conjugate gradients on the whole system preconditioned by the two blocks'
 //! factorisations, each followed by chord corrections with the same factors (rounds of one
 //! block-Jacobi step, taken in the frames of the surface it corrects, then normal steps; on the
-//! catenoid they leave one full step to do). The tangential factor is kept from step to step while it preconditions well.
+//! catenoid they leave one full step to do). The tangential factor is kept from step to step
+//! while it preconditions well.
 //! When it does not — far from the minimum, where the tangential drift couples the blocks strongly
 //! and conjugate gradients need more than `COUPLED_CG_ITERATIONS` iterations — the rest of the
 //! level's full steps factor the whole system in the same frames instead (one direct solve; the
@@ -1873,15 +1874,14 @@ fn chord_corrections(
     let mut x = x1;
     let mut g = geometry::area_gradient(mesh, &x);
     let mut norm = free_gradient_norm(conditions, &g);
-    // With rounds, the frames of x: those of an accepted normal step come with its checks
-    // (the next choice needs them), those after a block step are computed when needed (the
-    // next step is a normal step, which does not).
+    // With rounds, the frames of x where known: those of an accepted normal step come with its
+    // gradient (the next choice needs them), those after a block step are computed when needed
+    // (the next step is a normal step, which does not).
     let mut frames = if rounds {
         Some(sys.frames_at(mesh, &x)?)
     } else {
         None
     };
-    let mut frames_current = true;
     // Nothing to correct once the full step has converged.
     let done = run.settings.tolerance * run.initial_gradient_norm;
     let mut block = true;
@@ -1890,15 +1890,14 @@ fn chord_corrections(
         if norm <= done {
             break;
         }
-        if block && !frames_current && frames.is_some() {
+        if block && rounds && frames.is_none() {
             frames = Some(sys.frames_at(mesh, &x)?);
-            frames_current = true;
         }
-        let delta = match (&frames, block) {
-            (_, false) => sys.normal_step(&g)?,
-            (Some(frames), true) => sys.block_step_in(frames, &g)?,
-            (None, true) if sys.coupled_current => sys.coupled_step(&g)?,
-            (None, true) => sys.block_step(&g)?,
+        let delta = match (block, &frames) {
+            (false, _) => sys.normal_step(&g)?,
+            (true, Some(frames)) => sys.block_step_in(frames, &g)?,
+            (true, None) if sys.coupled_current => sys.coupled_step(&g)?,
+            (true, None) => sys.block_step(&g)?,
         };
         let next = displaced(&x, &delta, 1.0);
         let mut gain = f64::INFINITY;
@@ -1919,43 +1918,36 @@ fn chord_corrections(
             },
         );
         // Frames that cannot be computed reject the correction.
-        let checked = match (acceptable, frames_next) {
-            (false, _) | (true, Some(Err(_))) => None,
-            (true, None) => Some(None),
-            (true, Some(Ok(frames))) => Some(Some(frames)),
-        };
-        if let Some(frames_next) = checked {
+        if let (true, Ok(frames_next)) = (acceptable, frames_next.transpose()) {
             let norm_next = free_gradient_norm(conditions, &g_next);
             if norm_next < norm {
                 gain = norm_next / norm;
-                (x, g, norm) = (next, g_next, norm_next);
-                frames_current = frames_next.is_some();
-                if frames_current {
-                    frames = frames_next;
-                }
+                (x, g, norm, frames) = (next, g_next, norm_next, frames_next);
             }
         }
         let halved = gain <= 0.5;
-        match &frames {
-            Some(frames) => {
-                // A block step is followed by a normal step, a normal step by another while it
-                // halved the norm and the normal part of the gradient still dominates.
-                block = !block
-                    && (!halved || {
+        if rounds {
+            // A block step is followed by a normal step, a normal step by another while it
+            // halved the norm and the normal part of the gradient still dominates (an accepted
+            // normal step brought x's frames).
+            block = !block
+                && (!halved
+                    || frames.as_ref().is_none_or(|frames| {
                         let (normal, rest) = sys.split_norms_in(frames, &g);
                         normal <= NORMAL_CHORD_SHARE * rest
-                    });
-                // Another round only if this one halved the norm.
-                if block {
-                    if norm > 0.5 * round_start {
-                        break;
-                    }
-                    round_start = norm;
+                    }));
+            // Another round only if this one halved the norm.
+            if block {
+                if norm > 0.5 * round_start {
+                    break;
                 }
+                round_start = norm;
             }
+        } else if !block && !halved {
             // The normal steps have stalled.
-            None if !block && !halved => break,
-            None => block = false,
+            break;
+        } else {
+            block = false;
         }
     }
     Ok((x, g))
