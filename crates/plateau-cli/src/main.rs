@@ -6,7 +6,20 @@ use std::process::ExitCode;
 mod args;
 mod cmd;
 
+/// mimalloc, with large OS pages allowed ([`main`]). On the benchmark machine a page touched for
+/// the first time costs some 4 µs, eight times the stores into it, and a Newton solve allocates
+/// and frees tens of megabytes of patterns, index arrays and buffers: with glibc's allocator the
+/// 10k-vertex catenoid took 13.8k page faults, with mimalloc about 400, and its solve
+/// 118.4 → 106.9 ms (medians of 40 alternating runs), the same at 50k and 200k
+/// (`benches/results/2026-12-24-allocator.md`).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
+    // With its defaults mimalloc returned freed pages to the kernel after 10 ms (191 MiB at 200k
+    // vertices, faulted in again on reuse), and the 200k solve was 7–15% slower than with glibc.
+    // SAFETY: sets one of mimalloc's options to a valid value.
+    unsafe { libmimalloc_sys::mi_option_set(libmimalloc_sys::mi_option_large_os_pages, 1) };
     match run() {
         Ok(code) => code,
         Err(err) => {
