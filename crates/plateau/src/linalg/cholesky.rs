@@ -345,7 +345,7 @@ fn permute_lower(
 /// numeric factorisation permutes the matrix and no solve the right-hand sides (faer does both
 /// on every call otherwise: 2.7% of a Pinkall–Polthier step at 100k vertices, 7% of a flip-heavy
 /// helicoid run's Newton steps).
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub(crate) struct Renumbered<A = SymbolicCholesky> {
     /// The analysis of `pattern`.
     pub(crate) symbolic: A,

@@ -232,6 +232,57 @@ pub(crate) fn renumber_dissected_blocked(
     Ok(split_at(pattern, fwd, sizes)?.map(|r| r.map(Analysis::Split)))
 }
 
+/// The analysis of a matrix whose every unknown is a dense block of `m` unknowns in place of
+/// one unknown of `base`'s matrix (unknown i becomes m·i .. m·i + m), renumbered by `base`'s
+/// order and split at its cut: the renumbered lower-triangle pattern ([`expand_lower`]) and its
+/// split analysis, what [`renumber_dissected`] gives for the expanded pattern and the expanded
+/// order without permuting the pattern again. `None` if `base` is not split, if the expanded
+/// separator is not [`usable`], or if a half does not come out supernodal (as
+/// [`renumber_dissected`] would decide).
+///
+/// # Errors
+/// As [`SymbolicCholesky::new`].
+pub(crate) fn expanded_split(
+    base: &Renumbered<Analysis>,
+    m: usize,
+) -> Result<Option<(SymbolicSparseColMat<usize>, Analysis)>, SolveError> {
+    let Analysis::Split(split) = &base.symbolic else {
+        return Ok(None);
+    };
+    let sizes = split.sizes.map(|s| s * m);
+    if m == 0 || !usable(sizes) {
+        return Ok(None);
+    }
+    let pattern = expand_lower(base.pattern.as_ref(), m);
+    let analysis = SplitAnalysis::new(pattern.as_ref(), sizes)?;
+    let supernodal = analysis.halves.iter().all(|h| h.symbolic.is_supernodal());
+    Ok(supernodal.then(|| (pattern, Analysis::Split(Arc::new(analysis)))))
+}
+
+/// The lower-triangle pattern with every unknown i of the lower-triangle `pattern` (rows
+/// sorted, diagonal stored) replaced by the m unknowns m·i .. m·i + m, each block of the
+/// result dense (the diagonal blocks' lower triangles): rows sorted again. Column m·c + b holds
+/// rows m·c + b .. m·c + m, then m·r .. m·r + m for each row r > c of column c.
+pub(crate) fn expand_lower(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    m: usize,
+) -> SymbolicSparseColMat<usize> {
+    let n = pattern.ncols();
+    let mut col_ptr = Vec::with_capacity(n * m + 1);
+    col_ptr.push(0);
+    let mut row_idx = Vec::with_capacity(pattern.compute_nnz() * m * m);
+    for c in 0..n {
+        for b in 0..m {
+            for &r in pattern.row_idx_of_col_raw(c) {
+                let first = if r == c { b } else { 0 };
+                row_idx.extend((first..m).map(|a| m * r + a));
+            }
+            col_ptr.push(row_idx.len());
+        }
+    }
+    SymbolicSparseColMat::new_checked(n * m, n * m, col_ptr, None, row_idx)
+}
+
 /// `pattern` renumbered by the split order `fwd` (numbering $P_0$, $P_1$, $S$ of `sizes`) and
 /// analysed split, if both halves come out supernodal (the trailing blocks are read from
 /// supernodes, which the analysis forces).

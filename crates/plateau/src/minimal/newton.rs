@@ -467,8 +467,92 @@ impl<T: FactorScalar> Prepared<T> {
         n_values: usize,
     ) -> Result<Self, SolveError> {
         let analysis = split::analyse(pattern, options, cut, split_min)?;
+        Ok(Self::with_analysis(analysis, n_values))
+    }
+
+    /// `analysis` with buffers for `n_values` values.
+    fn with_analysis(analysis: Renumbered<split::Analysis>, n_values: usize) -> Self {
         let buffers = Buffers::new(&analysis.symbolic, n_values);
-        Ok(Prepared { analysis, buffers })
+        Prepared { analysis, buffers }
+    }
+}
+
+/// A block whose DOFs are `m` per vertex where another, already analysed, block has one (the
+/// tangential block of a surface whose constrained vertices are all fixed: two frame vectors at
+/// each free vertex, where the normal block has the normal): its pattern is the other's with
+/// every DOF doubled, and its dissection order the other's carried over to its DOFs, so its
+/// renumbered pattern is the other's renumbered pattern expanded ([`split::expanded_split`])
+/// and needs neither building nor renumbering (on the 10k catenoid with the system allocator,
+/// the pattern took 2–3 ms and its renumbering 3.3–4.1 ms of the tangential analysis's
+/// 18–23 ms). The analysis is the same as the renumbering's, entry for entry.
+struct Expansion {
+    /// The other block's DOFs per vertex (0 or 1).
+    k: Vec<usize>,
+    /// Its renumbering and analysis.
+    base: Renumbered<split::Analysis>,
+    m: usize,
+}
+
+impl Expansion {
+    /// The expanded analysis of the block on the vertex adjacency `vertices`, with `dest` in the
+    /// order of the block's [`dof_pattern`]; `None` where the expanded split is not usable (the
+    /// caller then analyses the block itself).
+    fn analyse(
+        self,
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+    ) -> Result<Option<Renumbered<split::Analysis>>, SolveError> {
+        let Some((pattern, symbolic)) = split::expanded_split(&self.base, self.m)? else {
+            return Ok(None);
+        };
+        let m = self.m;
+        let base = &self.base;
+        let (offset, _) = dof_offsets(&self.k);
+        let (base_ptr, ptr) = (base.pattern.col_ptr(), pattern.col_ptr());
+        // Entry (i, a; j, b) of the block: vertex DOFs I = new(i), J = new(j) of the base's
+        // renumbering; stored at row m·max + (a or b), column m·min + (b or a). In column
+        // m·C + b of the expansion come the diagonal block's m − b rows, then m rows for each
+        // of base column C's rows below the diagonal, in their order: the one at base position p
+        // is the (p − base_ptr[C] − 1)-th.
+        let mut dest = Vec::with_capacity(base.dest.len() * m * m);
+        let mut out = 0;
+        for j in 0..self.k.len() {
+            if self.k[j] == 0 {
+                continue;
+            }
+            let nj = base.new_of[offset[j]];
+            let start = out;
+            for b in 0..m {
+                out = start;
+                for &i in vertices.row_idx_of_col_raw(j) {
+                    if i < j || self.k[i] == 0 {
+                        continue;
+                    }
+                    let p = base.dest[out];
+                    out += 1;
+                    let ni = base.new_of[offset[i]];
+                    let first = if i == j { b } else { 0 };
+                    for a in first..m {
+                        dest.push(if ni == nj {
+                            ptr[m * nj + b] + a - b
+                        } else {
+                            let (c, row, col) = if ni > nj { (nj, a, b) } else { (ni, b, a) };
+                            ptr[m * c + col] + (m - col) + m * (p - base_ptr[c] - 1) + row
+                        });
+                    }
+                }
+            }
+        }
+        let new_of = base
+            .new_of
+            .iter()
+            .flat_map(|&r| (0..m).map(move |a| m * r + a))
+            .collect();
+        Ok(Some(Renumbered {
+            symbolic,
+            pattern,
+            dest,
+            new_of,
+        }))
     }
 }
 
@@ -596,6 +680,23 @@ impl<T: FactorScalar> Block<T> {
         Ok(block)
     }
 
+    /// The [`Expansion`] of this block to a block of `k` DOFs per vertex, if its DOFs are 0 or
+    /// 1 per vertex, `k` is `m` times them, and its analysis is done and split.
+    fn expansion(&self, k: &[usize], m: usize) -> Option<Expansion> {
+        let base = self.symbolic.known()?;
+        let matches = self.k.len() == k.len()
+            && self
+                .k
+                .iter()
+                .zip(k)
+                .all(|(&one, &kv)| one <= 1 && kv == m * one);
+        (matches && base.symbolic.separator().is_some()).then(|| Expansion {
+            k: self.k.clone(),
+            base: base.clone(),
+            m,
+        })
+    }
+
     /// Prepares the buffers of the block's values and of its first factorisation on a thread of
     /// its own (as [`Block::new_in_background`] does with its analysis), for a block analysed
     /// here whose first factorisation waits for other work meanwhile (the normal block: the
@@ -615,12 +716,15 @@ impl<T: FactorScalar> Block<T> {
     /// [`Block::new`] with the symbolic factorisation running on its own thread until the first
     /// factorisation needs it, so that it overlaps with work on the other blocks (or done at
     /// that point if no thread can be started).
+    ///
+    /// With `expand`, the analysis is first tried as that block's expanded ([`Expansion`]).
     fn new_in_background(
         vertices: &Arc<P1Pattern>,
         first: Vec<usize>,
         k: Vec<usize>,
         dissected: Option<&Dissection>,
         split_min: Option<usize>,
+        expand: Option<Expansion>,
     ) -> Self {
         let mut block = Self::layout(vertices.symbolic(), first, k);
         if let Some((options, cut)) = block.plan(dissected, split_min) {
@@ -638,13 +742,29 @@ impl<T: FactorScalar> Block<T> {
             // deadlock with `RAYON_NUM_THREADS=1` or with concurrent solves. Without a pool it
             // analyses the block whole, which needs no other thread.
             let run = move || {
-                let (_, pattern) = dof_pattern(adjacency.symbolic(), &k);
-                let pattern = pattern.as_ref();
+                let analyse = || {
+                    if let Some(analysis) = expand
+                        .map(|e| e.analyse(adjacency.symbolic()))
+                        .transpose()?
+                        .flatten()
+                    {
+                        return Ok(Prepared::with_analysis(analysis, n_values));
+                    }
+                    let (_, pattern) = dof_pattern(adjacency.symbolic(), &k);
+                    Prepared::new(
+                        pattern.as_ref(),
+                        &on_thread,
+                        cut_on_thread,
+                        split_min,
+                        n_values,
+                    )
+                };
                 match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
-                    Ok(pool) => pool.install(|| {
-                        Prepared::new(pattern, &on_thread, cut_on_thread, split_min, n_values)
-                    }),
-                    Err(_) => Prepared::new(pattern, &on_thread, None, None, n_values),
+                    Ok(pool) => pool.install(analyse),
+                    Err(_) => {
+                        let (_, pattern) = dof_pattern(adjacency.symbolic(), &k);
+                        Prepared::new(pattern.as_ref(), &on_thread, None, None, n_values)
+                    }
                 }
             };
             block.symbolic = match std::thread::Builder::new().spawn(run) {
@@ -1112,7 +1232,7 @@ impl NewtonSystem {
             _ => None,
         };
         let dofs = conditions.iter().map(|c| tangent_basis(c).0).collect();
-        let rest_k = conditions
+        let rest_k: Vec<usize> = conditions
             .iter()
             .zip(&free)
             .map(|(c, &f)| if f { 2 } else { tangent_basis(c).0 })
@@ -1122,13 +1242,6 @@ impl NewtonSystem {
         // meanwhile on its own thread, beside the normal steps (`Prepared`). Both blocks are
         // split at the dissection's first cut when large (sequential below the split
         // thresholds).
-        let rest = Block::new_in_background(
-            &pattern,
-            free.iter().map(|&f| usize::from(f)).collect(),
-            rest_k,
-            dissected.as_ref(),
-            Some(LEVEL_SPLIT_MIN_DOFS),
-        );
         // The normal steps factor this block alone: split, it keeps both cores busy. Its
         // buffers are prepared while the first normal step linearises.
         let mut normal = Block::new(
@@ -1138,6 +1251,15 @@ impl NewtonSystem {
             dissected.as_ref(),
             Some(LEVEL_SPLIT_MIN_DOFS),
         )?;
+        let expand = normal.expansion(&rest_k, 2);
+        let rest = Block::new_in_background(
+            &pattern,
+            free.iter().map(|&f| usize::from(f)).collect(),
+            rest_k,
+            dissected.as_ref(),
+            Some(LEVEL_SPLIT_MIN_DOFS),
+            expand,
+        );
         normal.prepare_in_background();
         let nnz = pattern.nnz();
         // The 3×3 blocks (72 bytes per slot: 101 MB at 200k vertices) are needed from the first
@@ -2715,6 +2837,59 @@ mod tests {
             (normal_a - normal).abs() > 1e-3 * normal,
             "{normal_a} vs {normal}"
         );
+    }
+
+    #[test]
+    fn the_tangential_analysis_expanded_from_the_normal_one_is_its_own_renumbering() {
+        // With every constrained vertex fixed, the tangential block (two DOFs per free vertex)
+        // is analysed by expanding the normal block's renumbered pattern: the same pattern,
+        // entry positions, row numbering and split as renumbering its own pattern.
+        let (mesh, pos) = test_util::grid(11, 9, 0.2, 0.35, 5);
+        let mut conditions = super::super::pinkall_polthier::boundary_fixed(&mesh, &pos);
+        let pattern = P1Pattern::new(&mesh);
+        let vertices = pattern.symbolic();
+        let cut = dissection(vertices, pos.as_slice()).unwrap();
+        let per_free = |conditions: &[Condition], m: usize| -> Vec<usize> {
+            conditions
+                .iter()
+                .map(|c| if *c == Condition::Free { m } else { 0 })
+                .collect()
+        };
+        let (one, two) = (per_free(&conditions, 1), per_free(&conditions, 2));
+        let n = mesh.n_vertices();
+        let split = Some(LEVEL_SPLIT_MIN_DOFS);
+        let normal = Block::<f32>::new(vertices, vec![0; n], one, Some(&cut), split).unwrap();
+        let expanded = normal
+            .expansion(&two, 2)
+            .expect("a split normal block")
+            .analyse(vertices)
+            .unwrap()
+            .expect("a usable expanded split");
+        let mut rest = Block::<f32>::new(vertices, vec![1; n], two, Some(&cut), split).unwrap();
+        let own = rest.symbolic.get().unwrap().unwrap();
+        assert!(own.symbolic.separator().is_some_and(|s| s > 0));
+        assert_eq!(expanded.symbolic.separator(), own.symbolic.separator());
+        assert_eq!(expanded.pattern.col_ptr(), own.pattern.col_ptr());
+        assert_eq!(expanded.pattern.row_idx(), own.pattern.row_idx());
+        assert_eq!(expanded.new_of, own.new_of);
+        assert_eq!(expanded.dest, own.dest);
+        // A vertex sliding in a plane has tangential DOFs but no normal one: no expansion.
+        let v = conditions
+            .iter()
+            .position(|c| *c != Condition::Free)
+            .unwrap();
+        conditions[v] = Condition::InPlane {
+            point: pos.as_slice()[v],
+            normal: DVec3::Z,
+        };
+        let rest_k: Vec<usize> = conditions
+            .iter()
+            .map(|c| match c {
+                Condition::Free => 2,
+                c => tangent_basis(c).0,
+            })
+            .collect();
+        assert!(normal.expansion(&rest_k, 2).is_none());
     }
 
     #[test]
