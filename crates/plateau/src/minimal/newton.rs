@@ -681,8 +681,15 @@ impl<T: FactorScalar> Block<T> {
     }
 
     /// The [`Expansion`] of this block to a block of `k` DOFs per vertex, if its DOFs are 0 or
-    /// 1 per vertex, `k` is `m` times them, and its analysis is done and split.
-    fn expansion(&self, k: &[usize], m: usize) -> Option<Expansion> {
+    /// 1 per vertex, `k` is `m` times them, and its analysis is done and split at the first cut
+    /// of `dissected` in its order (as the other block's own analysis would be split, if at all:
+    /// not across a level structure, whose halves AMD orders block by block).
+    fn expansion(
+        &self,
+        k: &[usize],
+        m: usize,
+        dissected: Option<&Dissection>,
+    ) -> Option<Expansion> {
         let base = self.symbolic.known()?;
         let matches = self.k.len() == k.len()
             && self
@@ -690,7 +697,15 @@ impl<T: FactorScalar> Block<T> {
                 .iter()
                 .zip(k)
                 .all(|(&one, &kv)| one <= 1 && kv == m * one);
-        (matches && base.symbolic.separator().is_some()).then(|| Expansion {
+        if !matches || base.symbolic.separator().is_none() {
+            return None;
+        }
+        let (fwd, _) = dissected?.unknowns(&self.offset, &self.k);
+        let at_cut = fwd
+            .iter()
+            .enumerate()
+            .all(|(i, &old)| base.new_of[old] == i);
+        at_cut.then(|| Expansion {
             k: self.k.clone(),
             base: base.clone(),
             m,
@@ -1251,7 +1266,7 @@ impl NewtonSystem {
             dissected.as_ref(),
             Some(LEVEL_SPLIT_MIN_DOFS),
         )?;
-        let expand = normal.expansion(&rest_k, 2);
+        let expand = normal.expansion(&rest_k, 2, dissected.as_ref());
         let rest = Block::new_in_background(
             &pattern,
             free.iter().map(|&f| usize::from(f)).collect(),
@@ -2860,8 +2875,8 @@ mod tests {
         let split = Some(LEVEL_SPLIT_MIN_DOFS);
         let normal = Block::<f32>::new(vertices, vec![0; n], one, Some(&cut), split).unwrap();
         let expanded = normal
-            .expansion(&two, 2)
-            .expect("a split normal block")
+            .expansion(&two, 2, Some(&cut))
+            .expect("a normal block split at the cut")
             .analyse(vertices)
             .unwrap()
             .expect("a usable expanded split");
@@ -2889,7 +2904,11 @@ mod tests {
                 c => tangent_basis(c).0,
             })
             .collect();
-        assert!(normal.expansion(&rest_k, 2).is_none());
+        assert!(normal.expansion(&rest_k, 2, Some(&cut)).is_none());
+        // Nor without the dissection that ordered the normal block.
+        assert!(normal
+            .expansion(&per_free(&conditions, 2), 2, None)
+            .is_none());
     }
 
     #[test]
