@@ -16,8 +16,8 @@ mod cmd;
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn main() -> ExitCode {
-    // With its defaults mimalloc returned freed pages to the kernel after 10 ms (191 MiB at 200k
-    // vertices, faulted in again on reuse), and the 200k solve was 7–15% slower than with glibc.
+    // With mimalloc's defaults the 200k-vertex solve was 7–15% slower than with glibc in three
+    // alternating comparisons; with large OS pages allowed, as fast.
     // SAFETY: sets one of mimalloc's options to a valid value.
     unsafe { libmimalloc_sys::mi_option_set(libmimalloc_sys::mi_option_large_os_pages, 1) };
     match run() {
