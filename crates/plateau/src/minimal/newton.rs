@@ -33,7 +33,9 @@
 //! 7.55 → 6.54 s, same iterations). Each block's sparsity
 //! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
 //! dissection of the vertex graph on large blocks) is computed once per connectivity; the
-//! tangential block's, the larger, runs on a second thread during the normal steps, which also
+//! tangential block's, the larger, runs on a second thread during the normal steps (expanded
+//! from the normal block's renumbered pattern when every constrained vertex is fixed,
+//! `Expansion`), which also
 //! allocates and writes that block's values and the buffers of its first factorisation (another
 //! thread does the same for the Hessian's 3×3 blocks): on the benchmark machine a fresh page
 //! costs far more than the factorisation's stores into it (`cholesky::FactorStorage`). A block
