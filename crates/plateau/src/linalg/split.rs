@@ -48,7 +48,7 @@ use super::cholesky::{
     amd_order, inverse_permutation, zeroed, Cholesky, CholeskyOptions, FactorScalar, FactorStorage,
     Renumbered, SymbolicCholesky, SymmetricOrdering,
 };
-use super::{check_rhs, square, symmetric_adjacency, SolveError};
+use super::{check_rhs, dof_pattern, square, symmetric_adjacency, SolveError};
 
 /// Separators of more than this many times √n of the n unknowns, or of more than
 /// [`MAX_SEPARATOR`], are not used. The dense work on the separator takes about |S|³ flops of
@@ -234,9 +234,9 @@ pub(crate) fn renumber_dissected_blocked(
 
 /// The analysis of a matrix whose every unknown is a dense block of `m` unknowns in place of
 /// one unknown of `base`'s matrix (unknown i becomes m·i .. m·i + m), renumbered by `base`'s
-/// order and split at its cut: the renumbered lower-triangle pattern ([`expand_lower`]) and its
-/// split analysis, what [`renumber_dissected`] gives for the expanded pattern and the expanded
-/// order without permuting the pattern again. `None` if `base` is not split, if the expanded
+/// order and split at its cut: the renumbered lower-triangle pattern ([`dof_pattern`] of
+/// `base`'s with `m` unknowns at each row) and its split analysis, what [`renumber_dissected`]
+/// gives for the expanded pattern and the expanded order without permuting the pattern again. `None` if `base` is not split, if the expanded
 /// separator is not [`usable`], or if a half does not come out supernodal (as
 /// [`renumber_dissected`] would decide).
 ///
@@ -253,34 +253,10 @@ pub(crate) fn expanded_split(
     if m == 0 || !usable(sizes) {
         return Ok(None);
     }
-    let pattern = expand_lower(base.pattern.as_ref(), m);
+    let (_, pattern) = dof_pattern(base.pattern.as_ref(), &vec![m; base.pattern.ncols()]);
     let analysis = SplitAnalysis::new(pattern.as_ref(), sizes)?;
     let supernodal = analysis.halves.iter().all(|h| h.symbolic.is_supernodal());
     Ok(supernodal.then(|| (pattern, Analysis::Split(Arc::new(analysis)))))
-}
-
-/// The lower-triangle pattern with every unknown i of the lower-triangle `pattern` (rows
-/// sorted, diagonal stored) replaced by the m unknowns m·i .. m·i + m, each block of the
-/// result dense (the diagonal blocks' lower triangles): rows sorted again. Column m·c + b holds
-/// rows m·c + b .. m·c + m, then m·r .. m·r + m for each row r > c of column c.
-pub(crate) fn expand_lower(
-    pattern: SymbolicSparseColMatRef<'_, usize>,
-    m: usize,
-) -> SymbolicSparseColMat<usize> {
-    let n = pattern.ncols();
-    let mut col_ptr = Vec::with_capacity(n * m + 1);
-    col_ptr.push(0);
-    let mut row_idx = Vec::with_capacity(pattern.compute_nnz() * m * m);
-    for c in 0..n {
-        for b in 0..m {
-            for &r in pattern.row_idx_of_col_raw(c) {
-                let first = if r == c { b } else { 0 };
-                row_idx.extend((first..m).map(|a| m * r + a));
-            }
-            col_ptr.push(row_idx.len());
-        }
-    }
-    SymbolicSparseColMat::new_checked(n * m, n * m, col_ptr, None, row_idx)
 }
 
 /// `pattern` renumbered by the split order `fwd` (numbering $P_0$, $P_1$, $S$ of `sizes`) and

@@ -99,7 +99,6 @@ use super::descent::{
     Manifold, Sink,
 };
 use super::flat_stars::{flat_stars, remove_flat_stars, FlatStar};
-use super::newton::dof_pattern;
 use super::pinkall_polthier::{
     area_increase, check_degenerate, max_displacement, project, AreaIncrease, LevelRecord, Phase,
 };
@@ -110,6 +109,7 @@ use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
 use crate::linalg::cholesky::Renumbered;
 use crate::linalg::dof_order;
+use crate::linalg::dof_pattern;
 use crate::linalg::split;
 use crate::linalg::split_ldlt::LdltFactor;
 use crate::linalg::{CholeskyOptions, Condition, SolveError, SymmetricOrdering};

@@ -79,7 +79,7 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::time::Instant;
 
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::MatMut;
 use glam::DMat3;
 use rayon::prelude::*;
@@ -98,8 +98,8 @@ use crate::linalg::cholesky::{check_finite, Renumbered};
 use crate::linalg::nested_dissection::{dissection, Dissection};
 use crate::linalg::split;
 use crate::linalg::{
-    sym_lower_mul_add_slice, CholeskyOptions, Condition, FactorScalar, SolveError,
-    SymmetricOrdering,
+    dof_offsets, dof_pattern, sym_lower_mul_add_slice, CholeskyOptions, Condition, FactorScalar,
+    SolveError, SymmetricOrdering,
 };
 use crate::mesh::{subdivide, SurfaceMesh, VertexData, VertexId};
 
@@ -598,17 +598,6 @@ impl<T: FactorScalar> Analysis<T> {
     }
 }
 
-/// The first DOF of each vertex when vertex v has `k[v]` consecutive DOFs, and their number.
-fn dof_offsets(k: &[usize]) -> (Vec<usize>, usize) {
-    let mut offset = Vec::with_capacity(k.len());
-    let mut n_dofs = 0;
-    for &kv in k {
-        offset.push(n_dofs);
-        n_dofs += kv;
-    }
-    (offset, n_dofs)
-}
-
 /// The numbering of [`dof_pattern`] without the pattern: `(offset, number of DOFs, number of
 /// stored entries)`.
 fn dof_layout(
@@ -628,34 +617,6 @@ fn dof_layout(
         }
     }
     (offset, n_dofs, nnz)
-}
-
-/// The lower triangle of a symmetric system with `k[v]` DOFs at vertex v on the vertex adjacency
-/// `vertices` (every pair of DOFs at adjacent or equal vertices coupled), the DOFs of a vertex
-/// numbered consecutively from `offset[v]`; returns `(offset, pattern)`, rows sorted in each
-/// column.
-pub(crate) fn dof_pattern(
-    vertices: SymbolicSparseColMatRef<'_, usize>,
-    k: &[usize],
-) -> (Vec<usize>, SymbolicSparseColMat<usize>) {
-    let n = k.len();
-    let (offset, n_dofs) = dof_offsets(k);
-    let mut col_ptr = vec![0usize];
-    let mut row_idx = Vec::new();
-    for j in 0..n {
-        for b in 0..k[j] {
-            for &i in vertices.row_idx_of_col_raw(j) {
-                if i < j {
-                    continue;
-                }
-                let first = if i == j { b } else { 0 };
-                row_idx.extend((first..k[i]).map(|a| offset[i] + a));
-            }
-            col_ptr.push(row_idx.len());
-        }
-    }
-    let pattern = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
-    (offset, pattern)
 }
 
 impl<T: FactorScalar> Block<T> {
