@@ -236,9 +236,9 @@ pub(crate) fn renumber_dissected_blocked(
 /// one unknown of `base`'s matrix (unknown i becomes m·i .. m·i + m), renumbered by `base`'s
 /// order and split at its cut: the renumbered lower-triangle pattern ([`dof_pattern`] of
 /// `base`'s with `m` unknowns at each row) and its split analysis, what [`renumber_dissected`]
-/// gives for the expanded pattern and the expanded order without permuting the pattern again. `None` if `base` is not split, if the expanded
-/// separator is not [`usable`], or if a half does not come out supernodal (as
-/// [`renumber_dissected`] would decide).
+/// gives for the expanded pattern and the expanded order without permuting the pattern again.
+/// `None` if `base` is not split, if the expanded separator is not [`usable`], or if a half
+/// does not come out supernodal (as [`renumber_dissected`] would decide).
 ///
 /// # Errors
 /// As [`SymbolicCholesky::new`].
