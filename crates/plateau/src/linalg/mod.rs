@@ -52,6 +52,45 @@ pub(crate) fn dof_order(order: &[usize], offset: &[usize], k: &[usize]) -> Vec<u
         .collect()
 }
 
+/// The first DOF of each vertex when vertex v has `k[v]` consecutive DOFs, and their number.
+pub(crate) fn dof_offsets(k: &[usize]) -> (Vec<usize>, usize) {
+    let mut offset = Vec::with_capacity(k.len());
+    let mut n_dofs = 0;
+    for &kv in k {
+        offset.push(n_dofs);
+        n_dofs += kv;
+    }
+    (offset, n_dofs)
+}
+
+/// The lower triangle of a symmetric system with `k[v]` DOFs at vertex v on the vertex adjacency
+/// `vertices` (every pair of DOFs at adjacent or equal vertices coupled), the DOFs of a vertex
+/// numbered consecutively from `offset[v]`; returns `(offset, pattern)`, rows sorted in each
+/// column.
+pub(crate) fn dof_pattern(
+    vertices: SymbolicSparseColMatRef<'_, usize>,
+    k: &[usize],
+) -> (Vec<usize>, SymbolicSparseColMat<usize>) {
+    let n = k.len();
+    let (offset, n_dofs) = dof_offsets(k);
+    let mut col_ptr = vec![0usize];
+    let mut row_idx = Vec::new();
+    for j in 0..n {
+        for b in 0..k[j] {
+            for &i in vertices.row_idx_of_col_raw(j) {
+                if i < j {
+                    continue;
+                }
+                let first = if i == j { b } else { 0 };
+                row_idx.extend((first..k[i]).map(|a| offset[i] + a));
+            }
+            col_ptr.push(row_idx.len());
+        }
+    }
+    let pattern = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
+    (offset, pattern)
+}
+
 /// The dimension n of an n×n matrix, or [`SolveError::DimensionMismatch`] naming its columns.
 pub(crate) fn square(nrows: usize, ncols: usize) -> Result<usize, SolveError> {
     if ncols == nrows {
@@ -185,43 +224,4 @@ pub(crate) fn sym_lower_mul_add_slice(
         }
         y[j] += alpha * acc;
     }
-}
-
-/// The first DOF of each vertex when vertex v has `k[v]` consecutive DOFs, and their number.
-pub(crate) fn dof_offsets(k: &[usize]) -> (Vec<usize>, usize) {
-    let mut offset = Vec::with_capacity(k.len());
-    let mut n_dofs = 0;
-    for &kv in k {
-        offset.push(n_dofs);
-        n_dofs += kv;
-    }
-    (offset, n_dofs)
-}
-
-/// The lower triangle of a symmetric system with `k[v]` DOFs at vertex v on the vertex adjacency
-/// `vertices` (every pair of DOFs at adjacent or equal vertices coupled), the DOFs of a vertex
-/// numbered consecutively from `offset[v]`; returns `(offset, pattern)`, rows sorted in each
-/// column.
-pub(crate) fn dof_pattern(
-    vertices: SymbolicSparseColMatRef<'_, usize>,
-    k: &[usize],
-) -> (Vec<usize>, SymbolicSparseColMat<usize>) {
-    let n = k.len();
-    let (offset, n_dofs) = dof_offsets(k);
-    let mut col_ptr = vec![0usize];
-    let mut row_idx = Vec::new();
-    for j in 0..n {
-        for b in 0..k[j] {
-            for &i in vertices.row_idx_of_col_raw(j) {
-                if i < j {
-                    continue;
-                }
-                let first = if i == j { b } else { 0 };
-                row_idx.extend((first..k[i]).map(|a| offset[i] + a));
-            }
-            col_ptr.push(row_idx.len());
-        }
-    }
-    let pattern = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
-    (offset, pattern)
 }

@@ -720,29 +720,21 @@ impl<T: FactorScalar> Block<T> {
             // deadlock with `RAYON_NUM_THREADS=1` or with concurrent solves. Without a pool it
             // analyses the block whole, which needs no other thread.
             let run = move || {
-                let analyse = || {
-                    if let Some(analysis) = expand
-                        .map(|e| e.analyse(adjacency.symbolic()))
-                        .transpose()?
-                        .flatten()
-                    {
-                        return Ok(Prepared::with_analysis(analysis, n_values));
-                    }
+                let own = |cut, split_min| {
                     let (_, pattern) = dof_pattern(adjacency.symbolic(), &k);
-                    Prepared::new(
-                        pattern.as_ref(),
-                        &on_thread,
-                        cut_on_thread,
-                        split_min,
-                        n_values,
-                    )
+                    Prepared::new(pattern.as_ref(), &on_thread, cut, split_min, n_values)
+                };
+                let analyse = || match expand
+                    .map(|e| e.analyse(adjacency.symbolic()))
+                    .transpose()?
+                    .flatten()
+                {
+                    Some(analysis) => Ok(Prepared::with_analysis(analysis, n_values)),
+                    None => own(cut_on_thread, split_min),
                 };
                 match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
                     Ok(pool) => pool.install(analyse),
-                    Err(_) => {
-                        let (_, pattern) = dof_pattern(adjacency.symbolic(), &k);
-                        Prepared::new(pattern.as_ref(), &on_thread, None, None, n_values)
-                    }
+                    Err(_) => own(None, None),
                 }
             };
             block.symbolic = match std::thread::Builder::new().spawn(run) {
@@ -1215,11 +1207,6 @@ impl NewtonSystem {
             .zip(&free)
             .map(|(c, &f)| if f { 2 } else { tangent_basis(c).0 })
             .collect();
-        // The rest block is first factored at the first full step, after the normal steps:
-        // its analysis (the larger one, two DOFs per free vertex) and its buffers are prepared
-        // meanwhile on its own thread, beside the normal steps (`Prepared`). Both blocks are
-        // split at the dissection's first cut when large (sequential below the split
-        // thresholds).
         // The normal steps factor this block alone: split, it keeps both cores busy. Its
         // buffers are prepared while the first normal step linearises.
         let mut normal = Block::new(
@@ -1229,6 +1216,11 @@ impl NewtonSystem {
             dissected.as_ref(),
             Some(LEVEL_SPLIT_MIN_DOFS),
         )?;
+        // The rest block is first factored at the first full step, after the normal steps:
+        // its analysis (the larger one, two DOFs per free vertex) and its buffers are prepared
+        // meanwhile on its own thread, beside the normal steps (`Prepared`), the analysis
+        // expanded from the normal block's where it can be (`Expansion`). Both blocks are split
+        // at the dissection's first cut when large (sequential below the split thresholds).
         let expand = normal.expansion(&rest_k, 2, dissected.as_ref());
         let rest = Block::new_in_background(
             &pattern,
