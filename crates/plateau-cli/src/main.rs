@@ -6,20 +6,13 @@ use std::process::ExitCode;
 mod args;
 mod cmd;
 
-/// mimalloc, with large OS pages allowed ([`main`]). On the benchmark machine a page touched for
-/// the first time costs some 4 µs, eight times the stores into it, and a Newton solve allocates
-/// and frees tens of megabytes of patterns, index arrays and buffers: with glibc's allocator the
-/// 10k-vertex catenoid took 13.8k page faults, with mimalloc about 400, and its solve
-/// 118.4 → 106.9 ms (medians of 40 alternating runs), the same at 50k and 200k
-/// (`benches/results/2026-12-24-allocator.md`).
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+// The system allocator. On the benchmark machine (a VM) a 4 KiB page touched for the first time
+// costs about 3.3 µs, and a 2 MiB page about 3.6 ms once the guest kernel has reported it free to
+// the host (free page reporting: memory left free for 2 s). In that state, the one a single run
+// starts in, mimalloc with large OS pages made the 10k-vertex solve 75% slower and the 50k one
+// 22% (`benches/results/2026-12-24-allocator-cold.md`).
 
 fn main() -> ExitCode {
-    // With mimalloc's defaults the 200k-vertex solve was 7–15% slower than with glibc in three
-    // alternating comparisons; with large OS pages allowed, as fast.
-    // SAFETY: sets one of mimalloc's options to a valid value.
-    unsafe { libmimalloc_sys::mi_option_set(libmimalloc_sys::mi_option_large_os_pages, 1) };
     match run() {
         Ok(code) => code,
         Err(err) => {

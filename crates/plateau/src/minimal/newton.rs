@@ -484,9 +484,9 @@ impl<T: FactorScalar> Prepared<T> {
 /// each free vertex, where the normal block has the normal): its pattern is the other's with
 /// every DOF doubled, and its dissection order the other's carried over to its DOFs, so its
 /// renumbered pattern is the other's renumbered pattern expanded ([`split::expanded_split`])
-/// and needs neither building nor renumbering (on the 10k catenoid, with mimalloc as the CLI uses,
-/// the pattern took 2–3 ms and its renumbering 3.3–4.1 ms of the tangential analysis's
-/// 18–23 ms). The analysis is the same as the renumbering's, entry for entry.
+/// and needs neither building nor renumbering (on the 10k catenoid, measured with mimalloc as the
+/// allocator, the pattern took 2–3 ms and its renumbering 3.3–4.1 ms of the tangential
+/// analysis's 18–23 ms). The analysis is the same as the renumbering's, entry for entry.
 struct Expansion {
     /// The other block's DOFs per vertex (0 or 1).
     k: Vec<usize>,
