@@ -32,6 +32,8 @@
 //! the other.
 
 use std::collections::VecDeque;
+
+use rayon::prelude::*;
 use std::sync::Arc;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -409,7 +411,7 @@ impl<T: FactorScalar> Storage<T> {
     }
 }
 
-/// A factorisation to compute for [`factor_two`]: the factor to refactor (or to create, if
+/// A factorisation to compute for [`factor_many`]: the factor to refactor (or to create, if
 /// `None`) from `matrix`, given on the renumbered pattern of `analysis` with values checked
 /// finite.
 pub(crate) struct FactorJob<'a, T: FactorScalar> {
@@ -434,39 +436,60 @@ impl<T: FactorScalar> FactorJob<'_, T> {
     }
 }
 
-/// Two factorisations at once on two threads, as [`Factor::new`] /
-/// [`Factor::refactor_analysed`] each (same errors, one result per job).
+/// Several factorisations at once on two threads, as [`Factor::new`] /
+/// [`Factor::refactor_analysed`] each (same errors, one result per job, in order).
 ///
-/// When both are split, thread i factors half i of each, so the threads get equal work
-/// however different the two matrices' sizes: `rayon::join` of the two factorisations hands one
+/// When all are split, thread i factors half i of each, so the threads get equal work
+/// however different the matrices' sizes: `rayon::join` of two factorisations hands one
 /// thread both halves of one matrix and a half of the other. On the 200k-vertex catenoid's full
 /// Newton step (the normal block's halves took 105 ms each, the tangential block's 400 and
 /// 445 ms) that was 655 ms on one thread against 400 on the other.
-pub(crate) fn factor_two<T: FactorScalar>(
-    a: FactorJob<'_, T>,
-    b: FactorJob<'_, T>,
-) -> [Result<(), SolveError>; 2] {
-    let (Analysis::Split(sa), Analysis::Split(sb)) = (a.analysis, b.analysis) else {
-        let (ra, rb) = rayon::join(|| a.run(), || b.run());
-        return [ra, rb];
-    };
-    let (ma, mb) = (a.matrix, b.matrix);
-    let fa = SplitCholesky::unfactored_in(a.factor, sa, a.storage);
-    let fb = SplitCholesky::unfactored_in(b.factor, sb, b.storage);
-    let checks = [fa.check(ma), fb.check(mb)];
+pub(crate) fn factor_many<T: FactorScalar>(
+    jobs: Vec<FactorJob<'_, T>>,
+) -> Vec<Result<(), SolveError>> {
+    if !jobs
+        .iter()
+        .all(|j| matches!(j.analysis, Analysis::Split(_)))
+    {
+        return jobs.into_par_iter().map(FactorJob::run).collect();
+    }
+    let mut parts = Vec::with_capacity(jobs.len());
+    for job in jobs {
+        let Analysis::Split(sa) = job.analysis else {
+            unreachable!("checked above")
+        };
+        let f = SplitCholesky::unfactored_in(job.factor, sa, job.storage);
+        parts.push((f, &**sa, job.matrix));
+    }
+    let checks: Vec<_> = parts.iter_mut().map(|(f, _, m)| f.check(*m)).collect();
     if checks.iter().any(Result::is_err) {
         return checks;
     }
-    let ([a0, a1], [b0, b1]) = (&mut fa.halves, &mut fb.halves);
-    let half = |f: &mut HalfFactor<T>,
-                an: &SplitAnalysis,
-                m: SparseColMatRef<'_, usize, f64>,
-                i| { f.factor(&an.halves[i], m.val(), an.sizes[0] + an.sizes[1]) };
-    let ((ra0, rb0), (ra1, rb1)) = rayon::join(
-        || (half(a0, sa, ma, 0), half(b0, sb, mb, 0)),
-        || (half(a1, sa, ma, 1), half(b1, sb, mb, 1)),
-    );
-    [fa.finish(ra0.and(ra1), ma), fb.finish(rb0.and(rb1), mb)]
+    let halves = {
+        let (mut lane0, mut lane1) = (Vec::new(), Vec::new());
+        for (f, an, m) in &mut parts {
+            let [h0, h1] = &mut f.halves;
+            lane0.push((h0, *an, *m));
+            lane1.push((h1, *an, *m));
+        }
+        let run = |lane: Vec<(
+            &mut HalfFactor<T>,
+            &SplitAnalysis,
+            SparseColMatRef<'_, usize, f64>,
+        )>,
+                   i: usize| {
+            lane.into_iter()
+                .map(|(h, an, m)| h.factor(&an.halves[i], m.val(), an.sizes[0] + an.sizes[1]))
+                .collect::<Vec<_>>()
+        };
+        let (r0, r1) = rayon::join(|| run(lane0, 0), || run(lane1, 1));
+        r0.into_iter().zip(r1).collect::<Vec<_>>()
+    };
+    parts
+        .into_iter()
+        .zip(halves)
+        .map(|((f, _, m), (r0, r1))| f.finish(r0.and(r1), m))
+        .collect()
 }
 
 /// An elimination order with a separator: `fwd` numbers $P_0$, then $P_1$, then $S$ (each half in
@@ -1134,31 +1157,34 @@ impl<T: FactorScalar> SplitSolve<T> for SplitCholesky<T> {
     }
 }
 
-/// Solves two factorisations' systems at once on two threads, `a` on `ra` and `b` on `rb` in
-/// place, as [`Factor::solve_in_place`] each: when both are split, thread i runs half i of each
-/// (see [`factor_two`]).
+/// Solves several factorisations' systems at once on two threads, each in place on its
+/// right-hand side as [`Factor::solve_in_place`]: when all are split, thread i runs half i of
+/// each (see [`factor_many`]).
 ///
 /// # Errors
-/// The first of the two solves' errors.
-pub(crate) fn solve_two<T: FactorScalar>(
-    a: &Factor<T>,
-    ra: MatMut<'_, f64>,
-    b: &Factor<T>,
-    rb: MatMut<'_, f64>,
+/// The first of the solves' errors.
+pub(crate) fn solve_many<T: FactorScalar>(
+    systems: Vec<(&Factor<T>, MatMut<'_, f64>)>,
 ) -> Result<(), SolveError> {
-    match (a, b) {
-        (Factor::Split(fa), Factor::Split(fb)) => solve_split(vec![
-            (&**fa as &dyn SplitSolve<T>, ra),
-            (&**fb as &dyn SplitSolve<T>, rb),
-        ]),
-        _ => {
-            let (x, y) = rayon::join(|| a.solve_in_place(ra), || b.solve_in_place(rb));
-            x.and(y)
-        }
+    if systems.iter().all(|(f, _)| matches!(f, Factor::Split(_))) {
+        return solve_split(
+            systems
+                .into_iter()
+                .map(|(f, rhs)| match f {
+                    Factor::Split(s) => (&**s as &dyn SplitSolve<T>, rhs),
+                    Factor::Whole(_) => unreachable!("checked above"),
+                })
+                .collect(),
+        );
     }
+    systems
+        .into_par_iter()
+        .map(|(f, rhs)| f.solve_in_place(rhs))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect()
 }
 
-/// Checks that `a` is n×n.
 pub(super) fn check_square(a: SparseColMatRef<'_, usize, f64>, n: usize) -> Result<(), SolveError> {
     if a.nrows() != n || a.ncols() != n {
         return Err(SolveError::DimensionMismatch {

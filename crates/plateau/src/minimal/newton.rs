@@ -23,7 +23,15 @@
 //! factorisations, each followed by chord corrections with the same factors (rounds of one
 //! block-Jacobi step, taken in the frames of the surface it corrects, then normal steps; on the
 //! catenoid they leave one full step to do). The tangential factor is kept from step to step
-//! while it preconditions well.
+//! while it preconditions well. Near the minimum (gradient ratio ≤ `CHORD_ROUNDS_RATIO`, every
+//! constrained vertex fixed, `PRINCIPAL_MIN_DOFS` free vertices or more) the tangent pairs are
+//! first turned onto the eigenvectors of each
+//! vertex's tangential Hessian block, in which frames the T₁ and T₂ components barely couple,
+//! and the tangential block is replaced by two *principal blocks*, one per component, on the
+//! normal block's pattern and analysis (`NewtonSystem::factor_principal`): each costs what the
+//! normal block does, the tangential block about eight times that. They serve while the full
+//! step's conjugate gradients need at most `REFACTOR_ITERATIONS` iterations (the catenoid: 2–3,
+//! as with the tangential block).
 //! When it does not — far from the minimum, where the tangential drift couples the blocks strongly
 //! and conjugate gradients need more than `COUPLED_CG_ITERATIONS` iterations — the rest of the
 //! level's full steps factor the whole system in the same frames instead (one direct solve; the
@@ -33,15 +41,15 @@
 //! 7.55 → 6.54 s, same iterations). Each block's sparsity
 //! pattern is fixed between connectivity changes, so its symbolic factorisation (AMD, or nested
 //! dissection of the vertex graph on large blocks) is computed once per connectivity; the
-//! tangential block's, the larger, runs on a second thread during the normal steps (expanded
-//! from the normal block's renumbered pattern when every constrained vertex is fixed,
-//! `Expansion`), which also
-//! allocates and writes that block's values and the buffers of its first factorisation (another
-//! thread does the same for the Hessian's 3×3 blocks): on the benchmark machine a fresh page
-//! costs far more than the factorisation's stores into it (`cholesky::FactorStorage`). A block
+//! tangential block's, the larger, runs on a second thread from the first full step that needs
+//! it (expanded from the normal block's renumbered pattern when every constrained vertex is
+//! fixed, `Expansion`), which also allocates and writes that block's values and the buffers of
+//! its first factorisation (another thread does the same for the Hessian's 3×3 blocks during the
+//! normal steps): on the benchmark machine a fresh page costs far more than the factorisation's
+//! stores into it (`cholesky::FactorStorage`). A block
 //! of 5k DOFs or more is split into two halves factored and solved on two threads
 //! (`linalg::split`), so that the normal steps use both cores too; in the full steps each thread
-//! factors and solves one half of each block (`split::factor_two`, `split::solve_two`), which
+//! factors and solves one half of each block (`split::factor_many`, `split::solve_many`), which
 //! balances the two blocks' different sizes. The separator is the nested dissection's first
 //! cut, and the halves keep its order.
 //! The per-triangle Hessians are computed in parallel and added into the blocks in face order,
@@ -675,6 +683,22 @@ impl<T: FactorScalar> Block<T> {
         })
     }
 
+    /// A block with this one's DOFs per vertex, numbering and analysis (cloned), on frame vector
+    /// `first` of every vertex: the principal tangential blocks ([`NewtonSystem::factor_principal`]);
+    /// `None` while this block's analysis is not done here.
+    fn sibling(&self, first: usize) -> Option<Self> {
+        let analysis = self.symbolic.known()?.clone();
+        Some(Block {
+            first: vec![first; self.k.len()],
+            k: self.k.clone(),
+            offset: self.offset.clone(),
+            n_dofs: self.n_dofs,
+            values: vec![0.0; self.values.len()],
+            symbolic: Analysis::ready(Some(analysis)),
+            factor: None,
+        })
+    }
+
     /// Prepares the buffers of the block's values and of its first factorisation on a thread of
     /// its own (as [`Block::new_in_background`] does with its analysis), for a block analysed
     /// here whose first factorisation waits for other work meanwhile (the normal block: the
@@ -1071,28 +1095,44 @@ fn factor_outcome(r: Result<(), SolveError>) -> Result<bool, MinimalError> {
     }
 }
 
-/// `xa ← K_a⁻¹ xa` and `xb ← K_b⁻¹ xb` with the two blocks' last factorisations, on two threads
-/// with each thread taking one half of each when both are split (`split::solve_two`).
-fn solve_two<T: FactorScalar>(
-    a: &Block<T>,
-    xa: &mut [f64],
-    b: &Block<T>,
-    xb: &mut [f64],
-) -> Result<(), SolveError> {
-    let (Some((fa, ra)), Some((fb, rb))) = (a.factored(), b.factored()) else {
-        a.solve_in_place(xa)?;
-        return b.solve_in_place(xb);
+/// `x ← K⁻¹ x` for each block K and its right-hand side x, with the blocks' last
+/// factorisations, on two threads with each thread taking one half of each when all are split
+/// (`split::solve_many`).
+fn solve_blocks<T: FactorScalar>(systems: Vec<(&Block<T>, &mut [f64])>) -> Result<(), SolveError> {
+    let factored: Option<Vec<_>> = systems.iter().map(|(b, _)| b.factored()).collect();
+    let Some(factored) = factored else {
+        return systems
+            .into_iter()
+            .try_for_each(|(b, x)| b.solve_in_place(x));
     };
-    let (mut ya, mut yb) = (ra.rows_to_new(xa), rb.rows_to_new(xb));
-    split::solve_two(
-        fa,
-        MatMut::from_column_major_slice_mut(&mut ya, a.n_dofs, 1),
-        fb,
-        MatMut::from_column_major_slice_mut(&mut yb, b.n_dofs, 1),
+    let mut ys: Vec<Vec<f64>> = factored
+        .iter()
+        .zip(&systems)
+        .map(|((_, r), (_, x))| r.rows_to_new(x))
+        .collect();
+    split::solve_many(
+        factored
+            .iter()
+            .zip(&mut ys)
+            .zip(&systems)
+            .map(|(((f, _), y), (b, _))| (*f, MatMut::from_column_major_slice_mut(y, b.n_dofs, 1)))
+            .collect(),
     )?;
-    xa.copy_from_slice(&ra.rows_from_new(&ya));
-    xb.copy_from_slice(&rb.rows_from_new(&yb));
+    for (((_, r), y), (_, x)) in factored.iter().zip(&ys).zip(systems) {
+        x.copy_from_slice(&r.rows_from_new(y));
+    }
     Ok(())
+}
+
+/// `x` cut into consecutive parts of the blocks' sizes.
+fn parts<'a>(blocks: &[&Block<f32>], mut x: &'a mut [f64]) -> Vec<&'a mut [f64]> {
+    let mut out = Vec::with_capacity(blocks.len());
+    for b in blocks {
+        let (part, rest) = x.split_at_mut(b.n_dofs);
+        out.push(part);
+        x = rest;
+    }
+    out
 }
 
 /// $H + \mu\,L\otimes I_3$ on the vertex adjacency pattern: the area Hessian's blocks and the
@@ -1117,6 +1157,23 @@ fn frame_free_vertices(basis: &mut [[DVec3; 3]], free: &[bool], normals: &Vertex
         if free[v] {
             let n = if *n == DVec3::ZERO { DVec3::X } else { *n };
             let t = n.any_orthonormal_vector();
+            basis[v] = [n, t, n.cross(t)];
+        }
+    }
+}
+
+/// Sets the frame of every free vertex to (N, T₁, T₂) from its vertex normal N (the x axis where
+/// the normal vanishes) with T₁ its old T₁ projected onto the new tangent plane, so that frames
+/// turned onto principal directions ([`NewtonSystem::align_frames`]) stay on them as the surface
+/// moves a little ([`frame_free_vertices`] where the projection vanishes).
+fn carry_frames(basis: &mut [[DVec3; 3]], free: &[bool], normals: &VertexData<DVec3>) {
+    for (v, n) in normals.as_slice().iter().enumerate() {
+        if free[v] {
+            let n = if *n == DVec3::ZERO { DVec3::X } else { *n };
+            let t = basis[v][1] - n * n.dot(basis[v][1]);
+            let t = t
+                .try_normalize()
+                .unwrap_or_else(|| n.any_orthonormal_vector());
             basis[v] = [n, t, n.cross(t)];
         }
     }
@@ -1152,6 +1209,20 @@ struct NewtonSystem {
     /// are accurate to ~1e-4), and half the memory traffic makes its factorisation and solves
     /// about twice as fast.
     rest: Block<f32>,
+    /// The rest block's analysis while not yet started ([`NewtonSystem::start_rest`]), with the
+    /// expansion of the normal block's to try first.
+    rest_pending: Option<Option<Expansion>>,
+    /// The principal tangential blocks: the T₁ and the T₂ components of the free vertices, each
+    /// on the normal block's pattern and analysis, with the T₁–T₂ couplings left out
+    /// ([`NewtonSystem::factor_principal`]); built on first use.
+    principal: Option<Box<[Block<f32>; 2]>>,
+    /// Whether the current full step's tangential factors are the principal blocks' (else the
+    /// rest block's).
+    principal_on: bool,
+    /// Whether the principal blocks failed to precondition a full step of this phase (more than
+    /// [`REFACTOR_ITERATIONS`] conjugate-gradient iterations, the bound to which the rest block's
+    /// factor is kept): the rest block serves from then on.
+    principal_failed: bool,
     /// Whether the rest block's factor may be kept as a preconditioner for the next full step.
     rest_current: bool,
     /// The same for the normal block.
@@ -1216,19 +1287,17 @@ impl NewtonSystem {
             dissected.as_ref(),
             Some(LEVEL_SPLIT_MIN_DOFS),
         )?;
-        // The rest block is first factored at the first full step, after the normal steps:
-        // its analysis (the larger one, two DOFs per free vertex) and its buffers are prepared
-        // meanwhile on its own thread, beside the normal steps (`Prepared`), the analysis
-        // expanded from the normal block's where it can be (`Expansion`). Both blocks are split
-        // at the dissection's first cut when large (sequential below the split thresholds).
-        let expand = normal.expansion(&rest_k, 2, dissected.as_ref());
-        let rest = Block::new_in_background(
-            &pattern,
+        // The rest block is first factored at the first full step that does not take the
+        // principal tangential blocks (`NewtonSystem::factor_principal`), if any: its analysis
+        // (the larger one, two DOFs per free vertex) and its buffers are prepared then on their
+        // own thread (`NewtonSystem::start_rest`), the analysis expanded from the normal
+        // block's where it can be (`Expansion`). Both blocks are split at the dissection's
+        // first cut when large (sequential below the split thresholds).
+        let rest_pending = Some(normal.expansion(&rest_k, 2, dissected.as_ref()));
+        let rest = Block::layout(
+            vertices,
             free.iter().map(|&f| usize::from(f)).collect(),
             rest_k,
-            dissected.as_ref(),
-            Some(LEVEL_SPLIT_MIN_DOFS),
-            expand,
         );
         normal.prepare_in_background();
         let nnz = pattern.nnz();
@@ -1249,6 +1318,10 @@ impl NewtonSystem {
             free,
             normal,
             rest,
+            rest_pending,
+            principal: None,
+            principal_on: false,
+            principal_failed: false,
             rest_current: false,
             normal_current: false,
             normal_kept: false,
@@ -1349,8 +1422,118 @@ impl NewtonSystem {
     ) -> Result<Vec<[DVec3; 3]>, MinimalError> {
         let normals = vertex_normals(mesh, pos)?;
         let mut basis = self.basis.clone();
-        frame_free_vertices(&mut basis, &self.free, &normals);
+        if self.principal_on {
+            carry_frames(&mut basis, &self.free, &normals);
+        } else {
+            frame_free_vertices(&mut basis, &self.free, &normals);
+        }
         Ok(basis)
+    }
+
+    /// Turns the tangent pair (T₁, T₂) of every free vertex v about its normal onto the
+    /// eigenvectors of the tangential part $[T_a^\top H_{vv} T_b]_{a,b}$ of its diagonal Hessian
+    /// block (T₁ along the larger eigenvalue), where the principal tangential blocks decouple
+    /// ([`NewtonSystem::factor_principal`]). Needs the blocks of [`NewtonSystem::linearise`].
+    fn align_frames(&mut self) {
+        let diag = self.hessian.pattern.diagonal_slots();
+        let blocks = &self.hessian.blocks;
+        self.basis
+            .par_iter_mut()
+            .zip(&self.free)
+            .enumerate()
+            .for_each(|(v, (frame, &free))| {
+                if free {
+                    let h = blocks[diag[v] as usize];
+                    let [n, t1, t2] = *frame;
+                    let (a, b, c) = (t1.dot(h * t1), t1.dot(h * t2), t2.dot(h * t2));
+                    let (sin, cos) = (0.5 * (2.0 * b).atan2(a - c)).sin_cos();
+                    let t = cos * t1 + sin * t2;
+                    *frame = [n, t, n.cross(t)];
+                }
+            });
+    }
+
+    /// The tangential blocks of the current full step: the principal pair or the rest block.
+    fn tangential(&self) -> Vec<&Block<f32>> {
+        match (&self.principal, self.principal_on) {
+            (Some(pair), true) => pair.iter().collect(),
+            _ => vec![&self.rest],
+        }
+    }
+
+    /// The normal block and the tangential blocks ([`NewtonSystem::tangential`]), in the order
+    /// of a full step's DOFs.
+    fn blocks(&self) -> Vec<&Block<f32>> {
+        let mut blocks = vec![&self.normal];
+        blocks.extend(self.tangential());
+        blocks
+    }
+
+    /// For a full step near the minimum: turns the frames onto the principal directions of the
+    /// tangential Hessian ([`NewtonSystem::align_frames`]) and factors the normal block and the
+    /// two principal tangential blocks — the T₁ and the T₂ components of the free vertices,
+    /// their couplings left out — at damping `mu`, the three on the normal block's pattern and
+    /// analysis and their halves on two threads (`split::factor_many`). `Ok(Some(false))` if one
+    /// is not positive definite; `None` where the blocks do not apply (a constrained vertex that
+    /// is not fixed gives the rest block DOFs the normal block lacks) or the normal block's
+    /// analysis is not done here.
+    ///
+    /// In these frames the tangential block is nearly block diagonal: on the 10k, 50k and 200k
+    /// catenoids, with the couplings dropped, the full steps' conjugate gradients took the same
+    /// 2–3 iterations as with the rest block, and the chord corrections the same gains to three
+    /// digits; in frames from [`DVec3::any_orthonormal_vector`] 12 iterations. Each principal
+    /// block costs about what the normal block does, the rest block about eight times that
+    /// (two DOFs per vertex).
+    fn factor_principal(&mut self, mu: f64) -> Result<Option<bool>, MinimalError> {
+        let pairable = self
+            .rest
+            .k
+            .iter()
+            .zip(&self.normal.k)
+            .all(|(&r, &n)| r == 2 * n);
+        if !pairable {
+            return Ok(None);
+        }
+        if self.principal.is_none() {
+            let (Some(t1), Some(t2)) = (self.normal.sibling(1), self.normal.sibling(2)) else {
+                return Ok(None);
+            };
+            self.principal = Some(Box::new([t1, t2]));
+        }
+        self.align_frames();
+        let op = Operator {
+            hessian: &self.hessian.blocks,
+            stiffness: &self.stiffness,
+            mu,
+        };
+        let vertices = self.hessian.pattern.symbolic();
+        let basis = &self.basis;
+        let [t1, t2] = &mut **self.principal.as_mut().expect("built above");
+        let (n, (a, b)) = rayon::join(
+            || self.normal.assemble(vertices, op, basis),
+            || {
+                rayon::join(
+                    || t1.assemble(vertices, op, basis),
+                    || t2.assemble(vertices, op, basis),
+                )
+            },
+        );
+        n?;
+        a?;
+        b?;
+        let jobs: Vec<_> = [self.normal.job(), t1.job(), t2.job()]
+            .into_iter()
+            .flatten()
+            .collect();
+        let mut ok = true;
+        for r in split::factor_many(jobs) {
+            ok &= factor_outcome(r)?;
+        }
+        self.normal_current = ok;
+        self.normal_kept = false;
+        self.rest_current = false;
+        self.principal_on = ok;
+        Ok(Some(ok))
     }
 
     fn operator(&self, mu: f64) -> Operator<'_> {
@@ -1361,9 +1544,30 @@ impl NewtonSystem {
         }
     }
 
+    /// Starts the rest block's analysis on its own thread ([`Block::new_in_background`]) if it
+    /// has not been started. On the catenoid problem every full step takes the principal
+    /// blocks, and the rest block is never analysed: at 10k vertices its analysis and buffers
+    /// took about 30 ms of CPU beside the normal steps.
+    fn start_rest(&mut self) {
+        if let Some(expand) = self.rest_pending.take() {
+            let (first, k) = (self.rest.first.clone(), self.rest.k.clone());
+            self.rest = Block::new_in_background(
+                &self.hessian.pattern,
+                first,
+                k,
+                self.dissected.as_ref(),
+                Some(LEVEL_SPLIT_MIN_DOFS),
+                expand,
+            );
+        }
+    }
+
     /// Factors the normal block (if `normal`) and the rest block (if `rest`) at damping `mu`,
-    /// the two in parallel (`split::factor_two`); `Ok(false)` if one is not positive definite.
+    /// the two in parallel (`split::factor_many`); `Ok(false)` if one is not positive definite.
     fn factor(&mut self, mu: f64, normal: bool, rest: bool) -> Result<bool, MinimalError> {
+        if rest {
+            self.start_rest();
+        }
         let op = Operator {
             hessian: &self.hessian.blocks,
             stiffness: &self.stiffness,
@@ -1389,7 +1593,8 @@ impl NewtonSystem {
             rest.then(|| self.rest.job()).flatten(),
         ) {
             (Some(a), Some(b)) => {
-                let [a, b] = split::factor_two(a, b);
+                let mut r = split::factor_many(vec![a, b]).into_iter();
+                let (a, b) = (r.next().expect("two jobs"), r.next().expect("two jobs"));
                 (factor_outcome(a)?, factor_outcome(b)?)
             }
             (Some(a), None) => (factor_outcome(a.run())?, true),
@@ -1485,15 +1690,27 @@ impl NewtonSystem {
         basis: &[[DVec3; 3]],
         g: &VertexData<DVec3>,
     ) -> Result<VertexData<DVec3>, MinimalError> {
-        let mut xn = vec![0.0; self.normal.n_dofs];
-        let mut xr = vec![0.0; self.rest.n_dofs];
-        self.normal.gather(basis, g.as_slice(), &mut xn);
-        self.rest.gather(basis, g.as_slice(), &mut xr);
-        xn.iter_mut().chain(xr.iter_mut()).for_each(|a| *a = -*a);
-        solve_two(&self.normal, &mut xn, &self.rest, &mut xr)?;
+        let blocks = self.blocks();
+        let mut xs: Vec<Vec<f64>> = blocks
+            .iter()
+            .map(|b| {
+                let mut x = vec![0.0; b.n_dofs];
+                b.gather(basis, g.as_slice(), &mut x);
+                x.iter_mut().for_each(|a| *a = -*a);
+                x
+            })
+            .collect();
+        solve_blocks(
+            blocks
+                .iter()
+                .zip(&mut xs)
+                .map(|(b, x)| (*b, x.as_mut_slice()))
+                .collect(),
+        )?;
         let mut delta = VertexData::filled(g.len(), DVec3::ZERO);
-        self.normal.scatter_add(basis, &xn, delta.as_mut_slice());
-        self.rest.scatter_add(basis, &xr, delta.as_mut_slice());
+        for (b, x) in blocks.iter().zip(&xs) {
+            b.scatter_add(basis, x, delta.as_mut_slice());
+        }
         Ok(delta)
     }
 
@@ -1506,7 +1723,8 @@ impl NewtonSystem {
         tolerance: f64,
         max_iterations: usize,
     ) -> Result<FullStep, MinimalError> {
-        let (nn, nr) = (self.normal.n_dofs, self.rest.n_dofs);
+        let blocks = self.blocks();
+        let n_dofs: usize = blocks.iter().map(|b| b.n_dofs).sum();
         let nv = g.len();
         let op = self.operator(mu);
         let p = self.hessian.pattern.symbolic();
@@ -1514,8 +1732,11 @@ impl NewtonSystem {
         let mut kd = vec![DVec3::ZERO; nv];
         let apply = |x: &[f64], y: &mut [f64]| {
             d.fill(DVec3::ZERO);
-            self.normal.scatter_add(&self.basis, &x[..nn], &mut d);
-            self.rest.scatter_add(&self.basis, &x[nn..], &mut d);
+            let mut at = 0;
+            for b in &blocks {
+                b.scatter_add(&self.basis, &x[at..at + b.n_dofs], &mut d);
+                at += b.n_dofs;
+            }
             // Row j of K d from column j: the pattern is symmetric and the block in slot (i, j)
             // is exactly the transpose of the one in slot (j, i) (`AreaHessian::fill` adds each
             // triangle's block and its transpose, the Laplacian is symmetric), so
@@ -1541,32 +1762,30 @@ impl NewtonSystem {
                         *out = sum;
                     }
                 });
-            let (yn, yr) = y.split_at_mut(nn);
-            self.normal.gather(&self.basis, &kd, yn);
-            self.rest.gather(&self.basis, &kd, yr);
+            for (b, part) in blocks.iter().zip(parts(&blocks, y)) {
+                b.gather(&self.basis, &kd, part);
+            }
         };
         let precondition = |r: &[f64], z: &mut [f64]| -> Result<(), SolveError> {
             z.copy_from_slice(r);
-            let (zn, zr) = z.split_at_mut(nn);
-            solve_two(&self.normal, zn, &self.rest, zr)
+            solve_blocks(blocks.iter().copied().zip(parts(&blocks, z)).collect())
         };
-        let mut b = vec![0.0; nn + nr];
-        {
-            let (bn, br) = b.split_at_mut(nn);
-            self.normal.gather(&self.basis, g.as_slice(), bn);
-            self.rest.gather(&self.basis, g.as_slice(), br);
+        let mut b = vec![0.0; n_dofs];
+        for (block, part) in blocks.iter().zip(parts(&blocks, &mut b)) {
+            block.gather(&self.basis, g.as_slice(), part);
         }
         b.iter_mut().for_each(|a| *a = -*a);
-        let mut x = vec![0.0; nn + nr];
+        let mut x = vec![0.0; n_dofs];
         let out = operator_cg(apply, precondition, &b, &mut x, tolerance, max_iterations)?;
         if out.end == CgEnd::NegativeCurvature {
             return Ok(FullStep::NegativeCurvature);
         }
         let mut delta = VertexData::filled(nv, DVec3::ZERO);
-        self.normal
-            .scatter_add(&self.basis, &x[..nn], delta.as_mut_slice());
-        self.rest
-            .scatter_add(&self.basis, &x[nn..], delta.as_mut_slice());
+        let mut at = 0;
+        for b in &blocks {
+            b.scatter_add(&self.basis, &x[at..at + b.n_dofs], delta.as_mut_slice());
+            at += b.n_dofs;
+        }
         Ok(FullStep::Direction {
             delta,
             iterations: out.iterations,
@@ -1654,6 +1873,14 @@ const MAX_REFINEMENTS: usize = 20;
 /// 4e-6) in 6, with the same gradient ratios after each step; a factorisation costs as much as
 /// 5–7 of those iterations.
 const KEEP_NORMAL_ITERATIONS: usize = 4;
+/// Free vertices from which full steps near the minimum take the principal tangential blocks
+/// ([`NewtonSystem::factor_principal`]) instead of the rest block. On the catenoid problem they
+/// made the solve 15% faster at 10k vertices and 12% at 50k. Below, the rest block's
+/// factorisation costs little, and on the flip-heavy set (`benches/flip_heavy_sweep.py --set
+/// all`, 49 problems of up to a few thousand vertices) the principal blocks in every full step
+/// near the minimum changed the flip sequence of 25 runs, 7767 → 8206 iterations, the area lower
+/// in 9 and higher in 7 (`benches/results/2026-12-24-principal-blocks.md`).
+const PRINCIPAL_MIN_DOFS: usize = 5_000;
 /// Conjugate-gradient iteration cap per full step.
 const MAX_CG_ITERATIONS: usize = 200;
 
@@ -1744,11 +1971,25 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
             // A normal step needs the normal block at this surface; a full step refactors a
             // block only when its old factor stopped preconditioning well.
             let keep = stage == Stage::Normal && sys.normal_kept;
+            // Near the minimum on large systems, the principal tangential blocks while they
+            // precondition well.
+            let principal = stage == Stage::Full
+                && !*coupled
+                && !sys.principal_failed
+                && sys.normal.n_dofs >= PRINCIPAL_MIN_DOFS
+                && run.ratio() <= CHORD_ROUNDS_RATIO;
+            sys.principal_on = false;
             let factored = if stage == Stage::Normal {
                 sys.factor_normal_only(mu, !keep)?
             } else if *coupled {
                 // The normal block too, for the chord corrections' normal steps.
                 sys.factor_coupled(mu)? && sys.factor(mu, true, false)?
+            } else if let Some(ok) = principal
+                .then(|| sys.factor_principal(mu))
+                .transpose()?
+                .flatten()
+            {
+                ok
             } else {
                 let (normal, rest) = (!sys.normal_current, !sys.rest_current);
                 sys.factor(mu, normal, rest)?
@@ -1800,8 +2041,10 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
                     iterations,
                     converged,
                 } => {
-                    // Keep the tangential factor for the next step while it preconditions well.
+                    // Keep the tangential factor for the next step while it preconditions well;
+                    // principal blocks that do not, give way to the rest block.
                     let keep = converged && iterations <= REFACTOR_ITERATIONS;
+                    sys.principal_failed |= sys.principal_on && !keep;
                     if !converged || iterations > COUPLED_CG_ITERATIONS {
                         *coupled = true;
                     }
@@ -2715,6 +2958,105 @@ mod tests {
                 _ => *p,
             })
             .collect()
+    }
+
+    #[test]
+    fn aligned_frames_diagonalise_the_tangential_part_of_each_diagonal_block() {
+        let (mesh, a) = test_util::grid(6, 5, 0.2, 0.35, 3);
+        let conditions = super::super::pinkall_polthier::boundary_fixed(&mesh, &a);
+        let b = bent(&a, &conditions, 0.05);
+        let mut sys = NewtonSystem::new(&mesh, &conditions, &b, NewtonOrdering::Auto).unwrap();
+        sys.set_frames(&mesh, &b).unwrap();
+        sys.linearise(&mesh, &b, 1).unwrap();
+        let before = sys.basis.clone();
+        sys.align_frames();
+        let diag = sys.hessian.pattern.diagonal_slots();
+        let mut turned = 0.0_f64;
+        for v in 0..mesh.n_vertices() {
+            let [n, t1, t2] = sys.basis[v];
+            if !sys.free[v] {
+                assert_eq!(sys.basis[v], before[v]);
+                continue;
+            }
+            // The normal stays; the tangent pair stays orthonormal and right-handed.
+            assert_eq!(n, before[v][0]);
+            assert!((t1.length() - 1.0).abs() < 1e-14 && t1.dot(n).abs() < 1e-14);
+            assert!((n.cross(t1) - t2).length() < 1e-14);
+            let h = sys.hessian.blocks[diag[v] as usize];
+            let (a, b, c) = (t1.dot(h * t1), t1.dot(h * t2), t2.dot(h * t2));
+            assert!(b.abs() <= 1e-12 * (a.abs() + c.abs()), "{a} {b} {c}");
+            assert!(a >= c, "T₁ along the larger eigenvalue: {a} < {c}");
+            turned = turned.max(t1.cross(before[v][1]).length());
+        }
+        // The frames did turn (the old T₁ is not already an eigenvector).
+        assert!(turned > 0.1, "{turned}");
+    }
+
+    #[test]
+    fn the_principal_blocks_give_newtons_step_and_their_own_block_step() {
+        let (mesh, a) = test_util::grid(6, 5, 0.2, 0.35, 3);
+        let conditions = super::super::pinkall_polthier::boundary_fixed(&mesh, &a);
+        let b = bent(&a, &conditions, 0.05);
+        let mut sys = NewtonSystem::new(&mesh, &conditions, &b, NewtonOrdering::Auto).unwrap();
+        let mu = 0.05;
+        sys.set_frames(&mesh, &b).unwrap();
+        sys.linearise(&mesh, &b, 1).unwrap();
+        assert_eq!(sys.factor_principal(mu).unwrap(), Some(true));
+        assert!(sys.principal_on);
+        // The rest block was never needed.
+        assert!(sys.rest_pending.is_some() && sys.rest.factor.is_none());
+        let g = geometry::area_gradient(&mesh, &b);
+        let FullStep::Direction {
+            delta, converged, ..
+        } = sys.full_step(&g, mu, 1e-13, 500).unwrap()
+        else {
+            panic!("damped system is positive definite")
+        };
+        assert!(converged);
+        // Newton's step, in the aligned frames (the step itself does not depend on them).
+        let k = dense_system(&sys, mu);
+        let (nn, nr) = (sys.normal.n_dofs, sys.rest.n_dofs);
+        let mut rhs = vec![0.0; nn + nr];
+        sys.normal.gather(&sys.basis, g.as_slice(), &mut rhs[..nn]);
+        sys.rest.gather(&sys.basis, g.as_slice(), &mut rhs[nn..]);
+        let solve = |rows: &[usize]| {
+            let m = faer::Mat::<f64>::from_fn(rows.len(), rows.len(), |i, j| k[(rows[i], rows[j])]);
+            let x = m
+                .partial_piv_lu()
+                .solve(&faer::Mat::<f64>::from_fn(rows.len(), 1, |i, _| {
+                    -rhs[rows[i]]
+                }));
+            let mut xs = vec![0.0; nn + nr];
+            for (i, &r) in rows.iter().enumerate() {
+                xs[r] = x[(i, 0)];
+            }
+            let mut d = vec![DVec3::ZERO; mesh.n_vertices()];
+            sys.normal.scatter_add(&sys.basis, &xs[..nn], &mut d);
+            sys.rest.scatter_add(&sys.basis, &xs[nn..], &mut d);
+            d
+        };
+        let all: Vec<usize> = (0..nn + nr).collect();
+        let exact = solve(&all);
+        let scale = exact.iter().map(|d| d.length()).fold(0.0, f64::max);
+        assert!(scale > 1e-3);
+        for (d, e) in delta.as_slice().iter().zip(&exact) {
+            assert!((*d - *e).length() < 1e-10 * scale, "{d} vs {e}");
+        }
+        // The block step solves the normal, the T₁ and the T₂ blocks each alone (the rest
+        // block's DOFs alternate T₁, T₂ at each free vertex), in single precision.
+        let normal: Vec<usize> = (0..nn).collect();
+        let t1: Vec<usize> = (nn..nn + nr).step_by(2).collect();
+        let t2: Vec<usize> = (nn + 1..nn + nr).step_by(2).collect();
+        let parts = [solve(&normal), solve(&t1), solve(&t2)];
+        let block = sys.block_step(&g).unwrap();
+        let mut coupling = 0.0_f64;
+        for (v, d) in block.as_slice().iter().enumerate() {
+            let e: DVec3 = parts.iter().map(|p| p[v]).sum();
+            assert!((*d - e).length() < 1e-4 * scale, "{d} vs {e}");
+            coupling = coupling.max((*d - exact[v]).length());
+        }
+        // Not Newton's step: the blocks are coupled on this bumpy grid.
+        assert!(coupling > 1e-3 * scale, "{coupling}");
     }
 
     #[test]
