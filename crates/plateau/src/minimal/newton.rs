@@ -2948,6 +2948,31 @@ mod tests {
         k
     }
 
+    /// The full step to a relative residual of 1e-13, which must converge.
+    fn converged_full_step(
+        sys: &NewtonSystem,
+        g: &VertexData<DVec3>,
+        mu: f64,
+    ) -> VertexData<DVec3> {
+        let FullStep::Direction {
+            delta, converged, ..
+        } = sys.full_step(g, mu, 1e-13, 500).unwrap()
+        else {
+            panic!("damped system is positive definite")
+        };
+        assert!(converged);
+        delta
+    }
+
+    /// The components of `g` along every DOF, numbered as [`dense_system`] numbers them.
+    fn dense_gradient(sys: &NewtonSystem, g: &VertexData<DVec3>) -> Vec<f64> {
+        let nn = sys.normal.n_dofs;
+        let mut b = vec![0.0; nn + sys.rest.n_dofs];
+        sys.normal.gather(&sys.basis, g.as_slice(), &mut b[..nn]);
+        sys.rest.gather(&sys.basis, g.as_slice(), &mut b[nn..]);
+        b
+    }
+
     /// The free vertices of the surface `a` moved along z by `amplitude` · sin 3x · y.
     fn bent(a: &Positions, conditions: &[Condition], amplitude: f64) -> Positions {
         a.as_slice()
@@ -3006,19 +3031,11 @@ mod tests {
         // The rest block was never needed.
         assert!(sys.rest_pending.is_some() && sys.rest.factor.is_none());
         let g = geometry::area_gradient(&mesh, &b);
-        let FullStep::Direction {
-            delta, converged, ..
-        } = sys.full_step(&g, mu, 1e-13, 500).unwrap()
-        else {
-            panic!("damped system is positive definite")
-        };
-        assert!(converged);
+        let delta = converged_full_step(&sys, &g, mu);
         // Newton's step, in the aligned frames (the step itself does not depend on them).
         let k = dense_system(&sys, mu);
         let (nn, nr) = (sys.normal.n_dofs, sys.rest.n_dofs);
-        let mut rhs = vec![0.0; nn + nr];
-        sys.normal.gather(&sys.basis, g.as_slice(), &mut rhs[..nn]);
-        sys.rest.gather(&sys.basis, g.as_slice(), &mut rhs[nn..]);
+        let rhs = dense_gradient(&sys, &g);
         let solve = |rows: &[usize]| {
             let m = faer::Mat::<f64>::from_fn(rows.len(), rows.len(), |i, j| k[(rows[i], rows[j])]);
             let x = m
@@ -3239,19 +3256,11 @@ mod tests {
             assert_eq!(separator, Some(sizes[2]));
         }
         let g = geometry::area_gradient(&mesh, &pos);
-        let FullStep::Direction {
-            delta, converged, ..
-        } = sys.full_step(&g, mu, 1e-13, 500).unwrap()
-        else {
-            panic!("damped system is positive definite")
-        };
-        assert!(converged);
+        let delta = converged_full_step(&sys, &g, mu);
         let k = dense_system(&sys, mu);
         let (nn, nr) = (sys.normal.n_dofs, sys.rest.n_dofs);
         let mut rhs = faer::Mat::<f64>::zeros(nn + nr, 1);
-        let mut b = vec![0.0; nn + nr];
-        sys.normal.gather(&sys.basis, g.as_slice(), &mut b[..nn]);
-        sys.rest.gather(&sys.basis, g.as_slice(), &mut b[nn..]);
+        let b = dense_gradient(&sys, &g);
         for (i, x) in b.iter().enumerate() {
             rhs[(i, 0)] = -x;
         }
