@@ -14,10 +14,11 @@
 //! $M_i M_i^\top = A_{SS} - L_{Si}L_{Si}^\top$, so the separator's Schur complement is
 //! $M_0 M_0^\top + M_1 M_1^\top - A_{SS}$, an |S|×|S| matrix factored densely.
 //!
-//! A solve runs each half's forward substitution on $(b_i, 0)$, which leaves
-//! $y_i = -M_i^{-1} L_{Si} L_i^{-1} b_i$ in its separator rows; solves
-//! $L_S L_S^\top x_S = b_S + M_0 y_0 + M_1 y_1$; and runs each half's back substitution with
-//! $M_i^\top x_S$ in its separator rows, which returns $x_i$ there and $x_S$ in the separator.
+//! A solve runs each half's forward substitution through its own columns, which gives
+//! $y_i = L_i^{-1} b_i$ and $-L_{Si} y_i$; solves $L_S L_S^\top x_S = b_S - L_{S0} y_0 - L_{S1} y_1$;
+//! and runs each half's back substitution $x_i = L_i^{-\top}(y_i - L_{Si}^\top x_S)$. The
+//! substitutions read the half's supernodal factor in its own precision and compute in double;
+//! $M_i$ serves only the Schur complement.
 //!
 //! The separator is a caller's ([`renumber_dissected`]: the first cut of a geometric nested
 //! dissection, the halves in its order), or comes from a rooted level structure
@@ -42,9 +43,10 @@ use faer::linalg::matmul::triangular::{matmul, BlockStructure};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
-use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Spec};
+use faer::{Accum, Mat, MatMut, MatRef, Par, Spec};
 
 use super::cholesky::{
     amd_order, inverse_permutation, zeroed, Cholesky, CholeskyOptions, FactorScalar, FactorStorage,
@@ -957,66 +959,135 @@ impl<T: FactorScalar> HalfFactor<T> {
         Ok(())
     }
 
-    /// Forward substitution of $K_i$ on $(b_i, 0)$: returns the rows and $M_i y_i$.
-    fn forward(&self, h: &HalfAnalysis, b: MatRef<'_, f64>) -> (Mat<T>, Mat<T>) {
-        let ns = self.trail.nrows();
-        let k = b.ncols();
-        let mut r = Mat::<T>::from_fn(h.len + ns, k, |i, j| {
-            if i < h.len {
-                T::from_f64(b[(h.offset + i, j)])
-            } else {
-                T::default()
+    /// Forward substitution of $K_i$ on $(b_i, 0)$ through the half's own columns: returns
+    /// $y_i = L_i^{-1} b_i$ and $-L_{Si} y_i$ (module docs).
+    fn forward(&self, h: &HalfAnalysis, b: MatRef<'_, f64>) -> (Mat<f64>, Mat<T>) {
+        let (ns, k) = (self.trail.nrows(), b.ncols());
+        let n = h.len + ns;
+        let mut x = vec![0.0; n * k];
+        for (j, x) in x.chunks_exact_mut(n).enumerate() {
+            for (i, xi) in x[..h.len].iter_mut().enumerate() {
+                *xi = b[(h.offset + i, j)];
             }
-        });
-        let llt = factored(&self.chol);
-        let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<T>(k, Par::Seq));
-        llt.l_solve_with_conj(Conj::No, r.as_mut(), Par::Seq, MemStack::new(&mut mem));
-        let mut my = Mat::<T>::zeros(ns, k);
-        matmul(
-            my.as_mut(),
-            BlockStructure::Rectangular,
-            Accum::Replace,
-            self.trail.as_ref(),
-            BlockStructure::TriangularLower,
-            r.as_ref().subrows(h.len, ns),
-            BlockStructure::Rectangular,
-            T::from_f64(1.0),
-            Par::Seq,
-        );
-        (r, my)
+        }
+        forward_columns(factored(&self.chol), h.len, n, &mut x);
+        let rows = Mat::<f64>::from_fn(h.len, k, |i, j| x[j * n + i]);
+        let coupled = Mat::<T>::from_fn(ns, k, |i, j| T::from_f64(x[j * n + h.len + i]));
+        (rows, coupled)
     }
 
-    /// Back substitution of $K_i$ with $M_i^\top x_S$ in the separator rows of `r`; writes $x_i$
-    /// into `out`'s rows of $P_i$.
+    /// Back substitution of $K_i$'s own columns from their `rows` $y_i$ and $x_S$:
+    /// $x_i = L_i^{-\top}(y_i - L_{Si}^\top x_S)$, written into `out`'s rows of $P_i$.
     fn backward(
         &self,
         h: &HalfAnalysis,
-        mut r: Mat<T>,
+        rows: Mat<f64>,
         xs: MatRef<'_, T>,
         mut out: MatMut<'_, f64>,
     ) {
-        let ns = self.trail.nrows();
-        let k = r.ncols();
-        matmul(
-            r.as_mut().subrows_mut(h.len, ns),
-            BlockStructure::Rectangular,
-            Accum::Replace,
-            self.trail.transpose(),
-            BlockStructure::TriangularUpper,
-            xs,
-            BlockStructure::Rectangular,
-            T::from_f64(1.0),
-            Par::Seq,
-        );
-        let llt = factored(&self.chol);
-        let mut mem = MemBuffer::new(llt.symbolic().solve_in_place_scratch::<T>(k, Par::Seq));
-        llt.l_transpose_solve_with_conj(Conj::No, r.as_mut(), Par::Seq, MemStack::new(&mut mem));
-        for j in 0..k {
-            for i in 0..h.len {
-                out[(i, j)] = r[(i, j)].to_f64();
+        let n = h.len + self.trail.nrows();
+        let mut x = vec![0.0; n * rows.ncols()];
+        for (j, x) in x.chunks_exact_mut(n).enumerate() {
+            let (own, separator) = x.split_at_mut(h.len);
+            for (i, xi) in own.iter_mut().enumerate() {
+                *xi = rows[(i, j)];
+            }
+            for (i, xi) in separator.iter_mut().enumerate() {
+                *xi = xs[(i, j)].to_f64();
+            }
+        }
+        backward_columns(factored(&self.chol), h.len, n, &mut x);
+        for (j, x) in x.chunks_exact(n).enumerate() {
+            for (i, &xi) in x[..h.len].iter().enumerate() {
+                out[(i, j)] = xi;
             }
         }
     }
+}
+
+/// `x ← L⁻¹ x` through the columns of the supernodal factor `llt` before `len`, in double
+/// precision, on each column of `x` (column-major, `n` rows): each such column j of L sets
+/// $x_j ← x_j / L_{jj}$ and subtracts $L_{rj} x_j$ from every row r below it, so that the rows
+/// from `len` on are left holding their own values minus their coupling to the columns solved.
+/// The supernodes are walked directly, one column of L at a time for all right-hand sides: a
+/// half of the 10k catenoid's normal block has about 790 supernodes, 47% of them of one to four
+/// columns and nearly all the others of five to sixteen, where faer's dense kernels per
+/// supernode (a triangular solve and a product into a scratch block) cost more than the
+/// arithmetic: the 10k solve's median went from 75.5 to 69.9 ms (12 alternating cold runs,
+/// 2026-12-24).
+fn forward_columns<T: FactorScalar>(
+    llt: SupernodalLltRef<'_, usize, T>,
+    len: usize,
+    n: usize,
+    x: &mut [f64],
+) {
+    for s in 0..llt.symbolic().n_supernodes() {
+        let node = llt.supernode(s);
+        let start = node.start();
+        if start >= len {
+            break;
+        }
+        let (val, below) = (node.val(), node.pattern());
+        let width = val.ncols();
+        for j in 0..width.min(len - start) {
+            let c = column(val, j);
+            let d = c[j].to_f64();
+            for x in x.chunks_exact_mut(n) {
+                let xj = x[start + j] / d;
+                x[start + j] = xj;
+                for (xi, l) in x[start + j + 1..start + width]
+                    .iter_mut()
+                    .zip(&c[j + 1..width])
+                {
+                    *xi -= l.to_f64() * xj;
+                }
+                for (&r, l) in below.iter().zip(&c[width..]) {
+                    x[r] -= l.to_f64() * xj;
+                }
+            }
+        }
+    }
+}
+
+/// `x ← L⁻ᵀ x` on the columns of `llt` before `len`, the rows from `len` on given, on each column
+/// of `x` (the transpose of [`forward_columns`]).
+fn backward_columns<T: FactorScalar>(
+    llt: SupernodalLltRef<'_, usize, T>,
+    len: usize,
+    n: usize,
+    x: &mut [f64],
+) {
+    for s in (0..llt.symbolic().n_supernodes()).rev() {
+        let node = llt.supernode(s);
+        let start = node.start();
+        if start >= len {
+            continue;
+        }
+        let (val, below) = (node.val(), node.pattern());
+        let width = val.ncols();
+        for j in (0..width.min(len - start)).rev() {
+            let c = column(val, j);
+            let d = c[j].to_f64();
+            for x in x.chunks_exact_mut(n) {
+                let mut sum = x[start + j];
+                for (xi, l) in x[start + j + 1..start + width].iter().zip(&c[j + 1..width]) {
+                    sum -= l.to_f64() * xi;
+                }
+                for (&r, l) in below.iter().zip(&c[width..]) {
+                    sum -= l.to_f64() * x[r];
+                }
+                x[start + j] = sum / d;
+            }
+        }
+    }
+}
+
+/// Column j of a supernode's values (stored column-major).
+fn column<T>(val: MatRef<'_, T>, j: usize) -> &[T] {
+    val.col(j)
+        .try_as_col_major()
+        .expect("a supernode's values are column-major")
+        .as_slice()
 }
 
 impl<T: FactorScalar> SplitCholesky<T> {
@@ -1141,7 +1212,7 @@ impl<T: FactorScalar> SplitSolve<T> for SplitCholesky<T> {
         self.failed.clone().map_or(Ok(()), Err)
     }
 
-    fn forward(&self, i: usize, b: MatRef<'_, f64>) -> (Mat<T>, Mat<T>) {
+    fn forward(&self, i: usize, b: MatRef<'_, f64>) -> (Mat<f64>, Mat<T>) {
         self.halves[i].forward(&self.analysis.halves[i], b)
     }
 
@@ -1152,7 +1223,7 @@ impl<T: FactorScalar> SplitSolve<T> for SplitCholesky<T> {
         Ok(())
     }
 
-    fn backward(&self, i: usize, rows: Mat<T>, xs: MatRef<'_, T>, out: MatMut<'_, f64>) {
+    fn backward(&self, i: usize, rows: Mat<f64>, xs: MatRef<'_, T>, out: MatMut<'_, f64>) {
         self.halves[i].backward(&self.analysis.halves[i], rows, xs, out);
     }
 }
@@ -1203,18 +1274,19 @@ pub(super) trait SplitSolve<T: FactorScalar>: Sync {
     fn sizes(&self) -> [usize; 3];
     /// `Err` if the last factorisation failed.
     fn ready(&self) -> Result<(), SolveError>;
-    /// Half i's forward substitution on its rows of `b`: returns its rows with $M_i y_i$.
-    fn forward(&self, i: usize, b: MatRef<'_, f64>) -> (Mat<T>, Mat<T>);
-    /// The Schur complement's system, in place on $b_S + M_0 y_0 + M_1 y_1$.
+    /// Half i's forward substitution on its rows of `b`: returns its rows, for its back
+    /// substitution, and its share $-L_{Si} y_i$ of the separator's right-hand side.
+    fn forward(&self, i: usize, b: MatRef<'_, f64>) -> (Mat<f64>, Mat<T>);
+    /// The Schur complement's system, in place on $b_S$ plus both halves' shares.
     fn separator(&self, xs: MatMut<'_, T>) -> Result<(), SolveError>;
     /// Half i's back substitution from its `rows` and $x_S$: writes $x_i$ into `out`, its
     /// rows of the right-hand side.
-    fn backward(&self, i: usize, rows: Mat<T>, xs: MatRef<'_, T>, out: MatMut<'_, f64>);
+    fn backward(&self, i: usize, rows: Mat<f64>, xs: MatRef<'_, T>, out: MatMut<'_, f64>);
 }
 
 /// One half's back substitution in [`solve_split`]: the system, the half's rows from its forward
 /// substitution, and its rows of the right-hand side.
-type BackSubstitution<'a, T> = (&'a dyn SplitSolve<T>, Mat<T>, MatMut<'a, f64>);
+type BackSubstitution<'a, T> = (&'a dyn SplitSolve<T>, Mat<f64>, MatMut<'a, f64>);
 
 /// Solves each split system in place on its right-hand side. The halves run on two threads:
 /// thread i runs half i of every system, so that systems of different sizes share the threads
@@ -1226,7 +1298,7 @@ pub(super) fn solve_split<T: FactorScalar>(
         s.ready()?;
         check_rhs(rhs.as_ref(), s.sizes().iter().sum())?;
     }
-    let lane = |i: usize| -> Vec<(Mat<T>, Mat<T>)> {
+    let lane = |i: usize| -> Vec<(Mat<f64>, Mat<T>)> {
         systems
             .iter()
             .map(|(s, rhs)| s.forward(i, rhs.as_ref()))
@@ -1405,6 +1477,59 @@ pub(super) mod tests {
             renumber_dissected(pattern.as_ref(), d.order, [n0, n1, ns + 1]),
             Err(SolveError::DimensionMismatch { .. })
         ));
+    }
+
+    #[test]
+    fn a_single_precision_split_factor_solves_through_the_supernode_that_holds_the_separator() {
+        // The 40 × 30 grid's shifted Laplacian at the dissection's first cut, factored in single
+        // precision: each half's last supernode runs on into the separator's columns.
+        let (nx, ny) = (40, 30);
+        let (n, edges) = grid(nx, ny);
+        let pattern = lower_pattern(n, &edges);
+        let points: Vec<glam::DVec3> = (0..n)
+            .map(|v| glam::DVec3::new((v % nx) as f64, (v / nx) as f64, 0.0))
+            .collect();
+        let d = crate::linalg::nested_dissection::dissection(pattern.as_ref(), &points).unwrap();
+        let r = renumber_dissected(pattern.as_ref(), d.order, d.top)
+            .unwrap()
+            .expect("a usable cut");
+        let k = r.entries_to_new(&shifted_laplacian(&pattern));
+        let a = SparseColMatRef::new(r.pattern.as_ref(), &k);
+        let single = Factor::<f32>::new(&r.symbolic, a).unwrap();
+        let Factor::Split(split) = &single else {
+            panic!("a split factor");
+        };
+        for (half, h) in split.halves.iter().zip(&split.analysis.halves) {
+            let llt = factored(&half.chol);
+            let across = (0..llt.symbolic().n_supernodes()).any(|s| {
+                let node = llt.supernode(s);
+                node.start() < h.len && node.start() + node.val().ncols() > h.len
+            });
+            assert!(
+                across,
+                "no supernode runs across the separator's first column"
+            );
+        }
+        // Two right-hand sides at once, as the Dirichlet solves' three coordinates.
+        let b = Mat::<f64>::from_fn(n, 2, |i, j| ((i * (7 + j)) % 11) as f64 - 5.0);
+        let mut x = b.clone();
+        single.solve_in_place(x.as_mut()).unwrap();
+        for j in 0..2 {
+            // The residual against the matrix itself (not another split solve, which would
+            // share the substitutions).
+            let mut ax = vec![0.0; n];
+            let xj: Vec<f64> = (0..n).map(|i| x[(i, j)]).collect();
+            crate::linalg::sym_lower_mul_add_slice(a, &xj, &mut ax, 1.0);
+            let residual = (0..n)
+                .map(|i| (ax[i] - b[(i, j)]).abs())
+                .fold(0.0, f64::max);
+            let scale = (0..n).map(|i| b[(i, j)].abs()).fold(0.0, f64::max);
+            // Single-precision factor entries (relative rounding 6e-8) on a matrix of condition
+            // at most 121 (eigenvalues 0.1 to 12.1): the residual stays near 1e-6 of the
+            // right-hand side; a lost or flipped coupling between a half and the separator
+            // gives order one.
+            assert!(residual < 1e-5 * scale, "column {j}: residual {residual:e}");
+        }
     }
 
     #[test]
