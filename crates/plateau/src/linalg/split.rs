@@ -963,16 +963,18 @@ impl<T: FactorScalar> HalfFactor<T> {
     /// $y_i = L_i^{-1} b_i$ and $-L_{Si} y_i$ (module docs).
     fn forward(&self, h: &HalfAnalysis, b: MatRef<'_, f64>) -> (Mat<f64>, Mat<T>) {
         let (ns, k) = (self.trail.nrows(), b.ncols());
-        let n = h.len + ns;
-        let mut x = vec![0.0; n * k];
-        for (j, x) in x.chunks_exact_mut(n).enumerate() {
-            for (i, xi) in x[..h.len].iter_mut().enumerate() {
-                *xi = b[(h.offset + i, j)];
+        let mut rows = Mat::<f64>::zeros(h.len, k);
+        let mut coupled = Mat::<T>::zeros(ns, k);
+        let llt = factored(&self.chol);
+        let mut run = |first: usize, width: usize| {
+            let mut out = (rows.as_mut(), coupled.as_mut());
+            match width {
+                3 => forward_block::<T, 3>(llt, h, b, first, &mut out),
+                2 => forward_block::<T, 2>(llt, h, b, first, &mut out),
+                _ => forward_block::<T, 1>(llt, h, b, first, &mut out),
             }
-        }
-        forward_columns(factored(&self.chol), h.len, n, &mut x);
-        let rows = Mat::<f64>::from_fn(h.len, k, |i, j| x[j * n + i]);
-        let coupled = Mat::<T>::from_fn(ns, k, |i, j| T::from_f64(x[j * n + h.len + i]));
+        };
+        for_blocks(k, &mut run);
         (rows, coupled)
     }
 
@@ -985,42 +987,88 @@ impl<T: FactorScalar> HalfFactor<T> {
         xs: MatRef<'_, T>,
         mut out: MatMut<'_, f64>,
     ) {
-        let n = h.len + self.trail.nrows();
-        let mut x = vec![0.0; n * rows.ncols()];
-        for (j, x) in x.chunks_exact_mut(n).enumerate() {
-            let (own, separator) = x.split_at_mut(h.len);
-            for (i, xi) in own.iter_mut().enumerate() {
-                *xi = rows[(i, j)];
-            }
-            for (i, xi) in separator.iter_mut().enumerate() {
-                *xi = xs[(i, j)].to_f64();
-            }
+        let llt = factored(&self.chol);
+        let rows = rows.as_ref();
+        let mut run = |first: usize, width: usize| match width {
+            3 => backward_block::<T, 3>(llt, h, (rows, xs), first, out.as_mut()),
+            2 => backward_block::<T, 2>(llt, h, (rows, xs), first, out.as_mut()),
+            _ => backward_block::<T, 1>(llt, h, (rows, xs), first, out.as_mut()),
+        };
+        for_blocks(rows.ncols(), &mut run);
+    }
+}
+
+/// Calls `run(first, width)` on consecutive blocks of the `k` right-hand sides: all at once up
+/// to three (the Dirichlet solves' coordinates), else one at a time.
+fn for_blocks(k: usize, run: &mut impl FnMut(usize, usize)) {
+    if k <= 3 {
+        run(0, k);
+    } else {
+        (0..k).for_each(|j| run(j, 1));
+    }
+}
+
+/// [`HalfFactor::forward`] on the K right-hand sides from column `first` of `b`, into the same
+/// columns of `out` = (own rows, separator shares).
+fn forward_block<T: FactorScalar, const K: usize>(
+    llt: SupernodalLltRef<'_, usize, T>,
+    h: &HalfAnalysis,
+    b: MatRef<'_, f64>,
+    first: usize,
+    out: &mut (MatMut<'_, f64>, MatMut<'_, T>),
+) {
+    let mut x = vec![[0.0; K]; h.len + out.1.nrows()];
+    for (i, xi) in x[..h.len].iter_mut().enumerate() {
+        *xi = std::array::from_fn(|c| b[(h.offset + i, first + c)]);
+    }
+    forward_columns(llt, h.len, &mut x);
+    let (own, separator) = x.split_at(h.len);
+    for (c, j) in (first..first + K).enumerate() {
+        for (i, xi) in own.iter().enumerate() {
+            out.0[(i, j)] = xi[c];
         }
-        backward_columns(factored(&self.chol), h.len, n, &mut x);
-        for (j, x) in x.chunks_exact(n).enumerate() {
-            for (i, &xi) in x[..h.len].iter().enumerate() {
-                out[(i, j)] = xi;
-            }
+        for (i, xi) in separator.iter().enumerate() {
+            out.1[(i, j)] = T::from_f64(xi[c]);
+        }
+    }
+}
+
+/// [`HalfFactor::backward`] on the K right-hand sides from column `first` of (own rows,
+/// separator solution), into the same columns of `out`.
+fn backward_block<T: FactorScalar, const K: usize>(
+    llt: SupernodalLltRef<'_, usize, T>,
+    h: &HalfAnalysis,
+    (rows, xs): (MatRef<'_, f64>, MatRef<'_, T>),
+    first: usize,
+    mut out: MatMut<'_, f64>,
+) {
+    let mut x: Vec<[f64; K]> = (0..h.len)
+        .map(|i| std::array::from_fn(|c| rows[(i, first + c)]))
+        .chain((0..xs.nrows()).map(|i| std::array::from_fn(|c| xs[(i, first + c)].to_f64())))
+        .collect();
+    backward_columns(llt, h.len, &mut x);
+    for (i, xi) in x[..h.len].iter().enumerate() {
+        for (c, &v) in xi.iter().enumerate() {
+            out[(i, first + c)] = v;
         }
     }
 }
 
 /// `x ← L⁻¹ x` through the columns of the supernodal factor `llt` before `len`, in double
-/// precision, on each column of `x` (column-major, `n` rows): each such column j of L sets
-/// $x_j ← x_j / L_{jj}$ and subtracts $L_{rj} x_j$ from every row r below it, so that the rows
-/// from `len` on are left holding their own values minus their coupling to the columns solved.
-/// The supernodes are walked directly, one column of L at a time for all right-hand sides: a
-/// half of the 10k catenoid's normal block has about 790 supernodes, 47% of them of one to four
-/// columns and nearly all the others of five to sixteen, where faer's dense kernels per
-/// supernode (a triangular solve and a product into a scratch block) cost more than the
-/// arithmetic: the 10k solve's median went from 75.5 to 69.9 ms (12 alternating cold runs,
-/// 2026-12-24).
-fn forward_columns<T: FactorScalar>(
+/// precision, on K right-hand sides at once (row i of all of them in `x[i]`): each such column
+/// j of L sets $x_j ← x_j / L_{jj}$ and subtracts $L_{rj} x_j$ from every row r below it, so
+/// that the rows from `len` on are left holding their own values minus their coupling to the
+/// columns solved. The supernodes are walked directly, each entry of L read once for all
+/// right-hand sides: a half of the 10k catenoid's normal block has about 790 supernodes, 47% of
+/// them of one to four columns and nearly all the others of five to sixteen, where faer's dense
+/// kernels per supernode (a triangular solve and a product into a scratch block) cost more than
+/// the arithmetic (`benches/results/2026-12-25-split-substitutions.md`).
+fn forward_columns<T: FactorScalar, const K: usize>(
     llt: SupernodalLltRef<'_, usize, T>,
     len: usize,
-    n: usize,
-    x: &mut [f64],
+    x: &mut [[f64; K]],
 ) {
+    let mut below_sum = Vec::new();
     for s in 0..llt.symbolic().n_supernodes() {
         let node = llt.supernode(s);
         let start = node.start();
@@ -1029,34 +1077,34 @@ fn forward_columns<T: FactorScalar>(
         }
         let (val, below) = (node.val(), node.pattern());
         let width = val.ncols();
+        // The rows below the supernode gather their updates contiguously (`axpy` subtracts),
+        // then scatter.
+        below_sum.clear();
+        below_sum.resize(below.len(), [0.0; K]);
         for j in 0..width.min(len - start) {
             let c = column(val, j);
             let d = c[j].to_f64();
-            for x in x.chunks_exact_mut(n) {
-                let xj = x[start + j] / d;
-                x[start + j] = xj;
-                for (xi, l) in x[start + j + 1..start + width]
-                    .iter_mut()
-                    .zip(&c[j + 1..width])
-                {
-                    *xi -= l.to_f64() * xj;
-                }
-                for (&r, l) in below.iter().zip(&c[width..]) {
-                    x[r] -= l.to_f64() * xj;
-                }
+            let xj = x[start + j].map(|v| v / d);
+            x[start + j] = xj;
+            axpy(&mut x[start + j + 1..start + width], xj, &c[j + 1..width]);
+            axpy(&mut below_sum, xj, &c[width..]);
+        }
+        for (&r, t) in below.iter().zip(&below_sum) {
+            for (xr, t) in x[r].iter_mut().zip(t) {
+                *xr += t;
             }
         }
     }
 }
 
-/// `x ← L⁻ᵀ x` on the columns of `llt` before `len`, the rows from `len` on given, on each column
-/// of `x` (the transpose of [`forward_columns`]).
-fn backward_columns<T: FactorScalar>(
+/// `x ← L⁻ᵀ x` on the columns of `llt` before `len`, the rows from `len` on given, on K
+/// right-hand sides at once (the transpose of [`forward_columns`]).
+fn backward_columns<T: FactorScalar, const K: usize>(
     llt: SupernodalLltRef<'_, usize, T>,
     len: usize,
-    n: usize,
-    x: &mut [f64],
+    x: &mut [[f64; K]],
 ) {
+    let mut below_x = Vec::new();
     for s in (0..llt.symbolic().n_supernodes()).rev() {
         let node = llt.supernode(s);
         let start = node.start();
@@ -1065,21 +1113,54 @@ fn backward_columns<T: FactorScalar>(
         }
         let (val, below) = (node.val(), node.pattern());
         let width = val.ncols();
+        below_x.clear();
+        below_x.extend(below.iter().map(|&r| x[r]));
         for j in (0..width.min(len - start)).rev() {
             let c = column(val, j);
             let d = c[j].to_f64();
-            for x in x.chunks_exact_mut(n) {
-                let mut sum = x[start + j];
-                for (xi, l) in x[start + j + 1..start + width].iter().zip(&c[j + 1..width]) {
-                    sum -= l.to_f64() * xi;
-                }
-                for (&r, l) in below.iter().zip(&c[width..]) {
-                    sum -= l.to_f64() * x[r];
-                }
-                x[start + j] = sum / d;
+            let inside = dot(&c[j + 1..width], &x[start + j + 1..start + width]);
+            let outside = dot(&c[width..], &below_x);
+            let xj = &mut x[start + j];
+            for ((v, a), b) in xj.iter_mut().zip(inside).zip(outside) {
+                *v = (*v - a - b) / d;
             }
         }
     }
+}
+
+/// `y ← y − l a` row by row, in double precision.
+fn axpy<T: FactorScalar, const K: usize>(y: &mut [[f64; K]], a: [f64; K], l: &[T]) {
+    for (y, l) in y.iter_mut().zip(l) {
+        let l = l.to_f64();
+        for (y, a) in y.iter_mut().zip(a) {
+            *y -= l * a;
+        }
+    }
+}
+
+/// $\sum_i l_i x_i$ in double precision, in four interleaved partial sums (which the compiler
+/// can keep in vector registers; a single running sum it must add one term at a time).
+fn dot<T: FactorScalar, const K: usize>(l: &[T], x: &[[f64; K]]) -> [f64; K] {
+    let mut sums = [[0.0; K]; 4];
+    let (lc, xc) = (l.chunks_exact(4), x.chunks_exact(4));
+    let (lr, xr) = (lc.remainder(), xc.remainder());
+    for (l, x) in lc.zip(xc) {
+        for p in 0..4 {
+            let lp = l[p].to_f64();
+            for (s, x) in sums[p].iter_mut().zip(x[p]) {
+                *s += lp * x;
+            }
+        }
+    }
+    let mut out: [f64; K] =
+        std::array::from_fn(|c| (sums[0][c] + sums[1][c]) + (sums[2][c] + sums[3][c]));
+    for (l, x) in lr.iter().zip(xr) {
+        let l = l.to_f64();
+        for (o, x) in out.iter_mut().zip(x) {
+            *o += l * x;
+        }
+    }
+    out
 }
 
 /// Column j of a supernode's values (stored column-major).
