@@ -1487,6 +1487,24 @@ pub(super) mod tests {
         (nx * ny, e)
     }
 
+    /// The lower-triangle pattern of an nx × ny [`grid`] and its geometric nested dissection,
+    /// the grid's vertices at their integer coordinates.
+    fn dissected_grid(
+        nx: usize,
+        ny: usize,
+    ) -> (
+        SymbolicSparseColMat<usize>,
+        crate::linalg::nested_dissection::Dissection,
+    ) {
+        let (n, edges) = grid(nx, ny);
+        let pattern = lower_pattern(n, &edges);
+        let points: Vec<glam::DVec3> = (0..n)
+            .map(|v| glam::DVec3::new((v % nx) as f64, (v / nx) as f64, 0.0))
+            .collect();
+        let d = crate::linalg::nested_dissection::dissection(pattern.as_ref(), &points).unwrap();
+        (pattern, d)
+    }
+
     /// No edge joins the two halves.
     fn assert_separates(side: &[u8], edges: &[(usize, usize)]) {
         for &(a, b) in edges {
@@ -1502,12 +1520,8 @@ pub(super) mod tests {
         // The graph Laplacian of a 40 × 30 grid plus 0.1 I, the grid's vertices at their integer
         // coordinates, ordered by the geometric nested dissection.
         let (nx, ny) = (40, 30);
-        let (n, edges) = grid(nx, ny);
-        let pattern = lower_pattern(n, &edges);
-        let points: Vec<glam::DVec3> = (0..n)
-            .map(|v| glam::DVec3::new((v % nx) as f64, (v / nx) as f64, 0.0))
-            .collect();
-        let d = crate::linalg::nested_dissection::dissection(pattern.as_ref(), &points).unwrap();
+        let (pattern, d) = dissected_grid(nx, ny);
+        let n = nx * ny;
         // The first cut halves the longer side: a separator of one grid column.
         assert_eq!(d.top[2], ny, "{:?}", d.top);
         assert_eq!(d.top.iter().sum::<usize>(), n);
@@ -1565,12 +1579,8 @@ pub(super) mod tests {
         // The 40 × 30 grid's shifted Laplacian at the dissection's first cut, factored in single
         // precision: each half's last supernode runs on into the separator's columns.
         let (nx, ny) = (40, 30);
-        let (n, edges) = grid(nx, ny);
-        let pattern = lower_pattern(n, &edges);
-        let points: Vec<glam::DVec3> = (0..n)
-            .map(|v| glam::DVec3::new((v % nx) as f64, (v / nx) as f64, 0.0))
-            .collect();
-        let d = crate::linalg::nested_dissection::dissection(pattern.as_ref(), &points).unwrap();
+        let (pattern, d) = dissected_grid(nx, ny);
+        let n = nx * ny;
         let r = renumber_dissected(pattern.as_ref(), d.order, d.top)
             .unwrap()
             .expect("a usable cut");
