@@ -999,12 +999,12 @@ impl<T: FactorScalar> HalfFactor<T> {
 }
 
 /// Calls `run(first, width)` on consecutive blocks of the `k` right-hand sides: all at once up
-/// to three (the Dirichlet solves' coordinates), else one at a time.
+/// to three (the Dirichlet solves' coordinates), else one at a time; never for none.
 fn for_blocks(k: usize, run: &mut impl FnMut(usize, usize)) {
-    if k <= 3 {
-        run(0, k);
-    } else {
-        (0..k).for_each(|j| run(j, 1));
+    match k {
+        0 => {}
+        1..=3 => run(0, k),
+        _ => (0..k).for_each(|j| run(j, 1)),
     }
 }
 
@@ -1620,6 +1620,17 @@ pub(super) mod tests {
             // right-hand side; a lost or flipped coupling between a half and the separator
             // gives order one.
             assert!(residual < 1e-5 * scale, "column {j}: residual {residual:e}");
+        }
+        // No right-hand side, and four (solved one at a time), as well.
+        single
+            .solve_in_place(Mat::<f64>::zeros(n, 0).as_mut())
+            .unwrap();
+        let mut four = Mat::<f64>::from_fn(n, 4, |i, j| b[(i, j % 2)]);
+        single.solve_in_place(four.as_mut()).unwrap();
+        for i in 0..n {
+            for j in 0..4 {
+                assert_eq!(four[(i, j)], x[(i, j % 2)], "row {i}, column {j}");
+            }
         }
     }
 
