@@ -1135,6 +1135,22 @@ fn parts<'a>(blocks: &[&Block<f32>], mut x: &'a mut [f64]) -> Vec<&'a mut [f64]>
     out
 }
 
+/// [`Block::gather`] of each block into its consecutive part of `out` ([`parts`]).
+fn gather_blocks(blocks: &[&Block<f32>], basis: &[[DVec3; 3]], field: &[DVec3], out: &mut [f64]) {
+    for (b, part) in blocks.iter().zip(parts(blocks, out)) {
+        b.gather(basis, field, part);
+    }
+}
+
+/// [`Block::scatter_add`] of each block's consecutive part of `x` into `field`.
+fn scatter_blocks(blocks: &[&Block<f32>], basis: &[[DVec3; 3]], x: &[f64], field: &mut [DVec3]) {
+    let mut at = 0;
+    for b in blocks {
+        b.scatter_add(basis, &x[at..at + b.n_dofs], field);
+        at += b.n_dofs;
+    }
+}
+
 /// $H + \mu\,L\otimes I_3$ on the vertex adjacency pattern: the area Hessian's blocks and the
 /// cotan stiffness values, slot by slot.
 #[derive(Clone, Copy)]
@@ -1732,11 +1748,7 @@ impl NewtonSystem {
         let mut kd = vec![DVec3::ZERO; nv];
         let apply = |x: &[f64], y: &mut [f64]| {
             d.fill(DVec3::ZERO);
-            let mut at = 0;
-            for b in &blocks {
-                b.scatter_add(&self.basis, &x[at..at + b.n_dofs], &mut d);
-                at += b.n_dofs;
-            }
+            scatter_blocks(&blocks, &self.basis, x, &mut d);
             // Row j of K d from column j: the pattern is symmetric and the block in slot (i, j)
             // is exactly the transpose of the one in slot (j, i) (`AreaHessian::fill` adds each
             // triangle's block and its transpose, the Laplacian is symmetric), so
@@ -1762,18 +1774,14 @@ impl NewtonSystem {
                         *out = sum;
                     }
                 });
-            for (b, part) in blocks.iter().zip(parts(&blocks, y)) {
-                b.gather(&self.basis, &kd, part);
-            }
+            gather_blocks(&blocks, &self.basis, &kd, y);
         };
         let precondition = |r: &[f64], z: &mut [f64]| -> Result<(), SolveError> {
             z.copy_from_slice(r);
             solve_blocks(blocks.iter().copied().zip(parts(&blocks, z)).collect())
         };
         let mut b = vec![0.0; n_dofs];
-        for (block, part) in blocks.iter().zip(parts(&blocks, &mut b)) {
-            block.gather(&self.basis, g.as_slice(), part);
-        }
+        gather_blocks(&blocks, &self.basis, g.as_slice(), &mut b);
         b.iter_mut().for_each(|a| *a = -*a);
         let mut x = vec![0.0; n_dofs];
         let out = operator_cg(apply, precondition, &b, &mut x, tolerance, max_iterations)?;
@@ -1781,11 +1789,7 @@ impl NewtonSystem {
             return Ok(FullStep::NegativeCurvature);
         }
         let mut delta = VertexData::filled(nv, DVec3::ZERO);
-        let mut at = 0;
-        for b in &blocks {
-            b.scatter_add(&self.basis, &x[at..at + b.n_dofs], delta.as_mut_slice());
-            at += b.n_dofs;
-        }
+        scatter_blocks(&blocks, &self.basis, &x, delta.as_mut_slice());
         Ok(FullStep::Direction {
             delta,
             iterations: out.iterations,
