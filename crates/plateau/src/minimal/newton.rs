@@ -1436,14 +1436,29 @@ impl NewtonSystem {
         mesh: &SurfaceMesh,
         pos: &Positions,
     ) -> Result<Vec<[DVec3; 3]>, MinimalError> {
-        let normals = vertex_normals(mesh, pos)?;
-        let mut basis = self.basis.clone();
-        if self.principal_on {
-            carry_frames(&mut basis, &self.free, &normals);
-        } else {
-            frame_free_vertices(&mut basis, &self.free, &normals);
-        }
+        let mut basis = Vec::new();
+        self.frames_into(mesh, pos, &mut basis)?;
         Ok(basis)
+    }
+
+    /// [`NewtonSystem::frames_at`] written into `basis`, whose allocation is reused: in the
+    /// chord corrections, where a new buffer of fresh pages each time cost 0.9–1.3 ms of the
+    /// 10k catenoid's 0.33 ms per call.
+    fn frames_into(
+        &self,
+        mesh: &SurfaceMesh,
+        pos: &Positions,
+        basis: &mut Vec<[DVec3; 3]>,
+    ) -> Result<(), MinimalError> {
+        let normals = vertex_normals(mesh, pos)?;
+        basis.clear();
+        basis.extend_from_slice(&self.basis);
+        if self.principal_on {
+            carry_frames(basis, &self.free, &normals);
+        } else {
+            frame_free_vertices(basis, &self.free, &normals);
+        }
+        Ok(())
     }
 
     /// Turns the tangent pair (T₁, T₂) of every free vertex v about its normal onto the
@@ -2221,6 +2236,8 @@ fn chord_corrections(
     } else {
         None
     };
+    // The buffer of frames computed and not kept, for the next ones.
+    let mut spare = Vec::new();
     // Nothing to correct once the full step has converged.
     let done = run.settings.tolerance * run.initial_gradient_norm;
     let mut block = true;
@@ -2230,7 +2247,9 @@ fn chord_corrections(
             break;
         }
         if block && rounds && frames.is_none() {
-            frames = Some(sys.frames_at(mesh, &x)?);
+            let mut basis = std::mem::take(&mut spare);
+            sys.frames_into(mesh, &x, &mut basis)?;
+            frames = Some(basis);
         }
         let delta = match (block, &frames) {
             (false, _) => sys.normal_step(&g)?,
@@ -2243,7 +2262,8 @@ fn chord_corrections(
         // The checks on one thread; the new gradient (and, after a normal step in rounds, the
         // new frames) on the other, needed only if the checks pass.
         let with_frames = rounds && !block;
-        let (acceptable, (g_next, frames_next)) = rayon::join(
+        let mut basis = std::mem::take(&mut spare);
+        let (acceptable, (g_next, framed)) = rayon::join(
             || {
                 let tol = run.settings.degenerate_tolerance;
                 geometry::degenerate_faces(mesh, &next, tol).is_empty() && {
@@ -2252,18 +2272,24 @@ fn chord_corrections(
                 }
             },
             || {
-                let frames = with_frames.then(|| sys.frames_at(mesh, &next));
-                (geometry::area_gradient(mesh, &next), frames)
+                let framed = with_frames.then(|| sys.frames_into(mesh, &next, &mut basis));
+                (geometry::area_gradient(mesh, &next), framed)
             },
         );
         // Frames that cannot be computed reject the correction.
-        if let (true, Ok(frames_next)) = (acceptable, frames_next.transpose()) {
+        if let (true, Ok(framed)) = (acceptable, framed.transpose()) {
             let norm_next = free_gradient_norm(conditions, &g_next);
             if norm_next < norm {
                 gain = norm_next / norm;
-                (x, g, norm, frames) = (next, g_next, norm_next, frames_next);
+                (x, g, norm) = (next, g_next, norm_next);
+                // The frames replaced (or dropped, after a block step) keep their buffer.
+                let frames_next = framed.map(|()| std::mem::take(&mut basis));
+                if let Some(old) = std::mem::replace(&mut frames, frames_next) {
+                    basis = old;
+                }
             }
         }
+        spare = basis;
         let halved = gain <= 0.5;
         if rounds {
             // A block step is followed by a normal step, a normal step by another while it
