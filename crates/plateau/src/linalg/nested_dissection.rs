@@ -6,6 +6,8 @@
 //! Pass the result as [`SymmetricOrdering::Custom`](super::SymmetricOrdering::Custom). On planar
 //! or surface meshes it gives O(n log n) fill, less than minimum degree at large n.
 
+#[cfg(test)]
+use faer::sparse::SymbolicSparseColMat;
 use faer::sparse::SymbolicSparseColMatRef;
 use glam::DVec3;
 
@@ -14,27 +16,58 @@ use super::{symmetric_adjacency, SolveError};
 /// Subsets at most this large are numbered as they are.
 const LEAF: usize = 8;
 
+/// Subsets at least this large dissect their two parts on two threads (`rayon::join`), each
+/// with a stamp array of its own; the order is the same as on one thread. On the benchmark
+/// catenoid the dissection took 2.6 ms of the 10k-vertex Newton system's set-up and 67 ms of
+/// the 200k one's, all on one thread.
+const PARALLEL_MIN: usize = 4096;
+
+/// The graph the dissection cuts: adjacency lists and vertex positions.
+struct Graph<'a> {
+    adj_ptr: &'a [usize],
+    adj: &'a [usize],
+    points: &'a [DVec3],
+}
+
+/// One thread's state of the recursion: the stamps that mark the vertices of the current left
+/// part (a fresh stamp per cut, so that no array is cleared) and the order numbered so far.
 struct Nd<'a> {
+    graph: &'a Graph<'a>,
     /// Sizes of the first cut: (left half, right half without the separator, separator).
     top: Option<[usize; 3]>,
-    adj_ptr: Vec<usize>,
-    adj: Vec<usize>,
-    points: &'a [DVec3],
     stamp: Vec<u32>,
     next_stamp: u32,
     order: Vec<usize>,
+    /// Subsets at least this large are dissected in parallel ([`PARALLEL_MIN`]).
+    parallel_min: usize,
 }
 
-impl Nd<'_> {
+impl<'a> Nd<'a> {
+    fn new(graph: &'a Graph<'a>, capacity: usize, parallel_min: usize) -> Self {
+        Nd {
+            graph,
+            top: None,
+            stamp: vec![0; graph.points.len()],
+            next_stamp: 0,
+            order: Vec::with_capacity(capacity),
+            parallel_min,
+        }
+    }
+
     fn dissect(&mut self, verts: &mut [usize]) {
         if verts.len() <= LEAF {
             self.order.extend_from_slice(verts);
             return;
         }
+        let Graph {
+            adj_ptr,
+            adj,
+            points,
+        } = *self.graph;
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         for &v in verts.iter() {
-            lo = lo.min(self.points[v]);
-            hi = hi.max(self.points[v]);
+            lo = lo.min(points[v]);
+            hi = hi.max(points[v]);
         }
         let ext = hi - lo;
         let axis = if ext.x >= ext.y && ext.x >= ext.z {
@@ -45,8 +78,8 @@ impl Nd<'_> {
             2
         };
         let mid = verts.len() / 2;
-        let pts = self.points;
-        verts.select_nth_unstable_by(mid, |&a, &b| pts[a][axis].total_cmp(&pts[b][axis]));
+        let parallel = verts.len() >= self.parallel_min;
+        verts.select_nth_unstable_by(mid, |&a, &b| points[a][axis].total_cmp(&points[b][axis]));
         let (left, right) = verts.split_at_mut(mid);
         self.next_stamp += 1;
         let s = self.next_stamp;
@@ -58,7 +91,7 @@ impl Nd<'_> {
         let mut i = 0;
         while i < end {
             let v = right[i];
-            let touches = self.adj[self.adj_ptr[v]..self.adj_ptr[v + 1]]
+            let touches = adj[adj_ptr[v]..adj_ptr[v + 1]]
                 .iter()
                 .any(|&u| self.stamp[u] == s);
             if touches {
@@ -69,11 +102,19 @@ impl Nd<'_> {
             }
         }
         let (rest, sep) = right.split_at_mut(end);
-        let sep = sep.to_vec();
         self.top.get_or_insert([left.len(), rest.len(), sep.len()]);
-        self.dissect(left);
-        self.dissect(rest);
-        self.order.extend_from_slice(&sep);
+        if parallel {
+            // The right part on a state of its own: its stamps start at 1 in a zeroed array, and
+            // a stamp is only ever compared with the current cut's, which no vertex outside the
+            // part it marks carries in either array.
+            let mut other = Nd::new(self.graph, rest.len(), self.parallel_min);
+            rayon::join(|| self.dissect(left), || other.dissect(rest));
+            self.order.append(&mut other.order);
+        } else {
+            self.dissect(left);
+            self.dissect(rest);
+        }
+        self.order.extend_from_slice(sep);
     }
 }
 
@@ -147,21 +188,94 @@ pub fn dissection(
             col: 0,
         });
     }
+    Ok(dissect(pattern, points, PARALLEL_MIN))
+}
+
+/// [`dissection`] on checked input, subsets of at least `parallel_min` vertices dissected in
+/// parallel.
+fn dissect(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    points: &[DVec3],
+    parallel_min: usize,
+) -> Dissection {
+    let n = points.len();
     let (adj_ptr, adj) = symmetric_adjacency(pattern);
-    let mut nd = Nd {
-        top: None,
-        adj_ptr,
-        adj,
+    let graph = Graph {
+        adj_ptr: &adj_ptr,
+        adj: &adj,
         points,
-        stamp: vec![0; n],
-        next_stamp: 0,
-        order: Vec::with_capacity(n),
     };
+    let mut nd = Nd::new(&graph, n, parallel_min);
     let mut verts: Vec<usize> = (0..n).collect();
     nd.dissect(&mut verts);
     debug_assert_eq!(nd.order.len(), n);
-    Ok(Dissection {
+    Dissection {
         top: nd.top.unwrap_or([n, 0, 0]),
         order: nd.order,
-    })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::split::tests::lower_pattern;
+
+    /// A triangulated m×m grid (each square cut along a diagonal) with its vertex positions.
+    fn grid(m: usize) -> (SymbolicSparseColMat<usize>, Vec<DVec3>) {
+        let id = |i: usize, j: usize| i * m + j;
+        let mut edges = Vec::new();
+        for i in 0..m {
+            for j in 0..m {
+                if j + 1 < m {
+                    edges.push((id(i, j), id(i, j + 1)));
+                }
+                if i + 1 < m {
+                    edges.push((id(i, j), id(i + 1, j)));
+                }
+                if i + 1 < m && j + 1 < m {
+                    edges.push((id(i, j), id(i + 1, j + 1)));
+                }
+            }
+        }
+        let points = (0..m * m)
+            .map(|v| DVec3::new((v / m) as f64, (v % m) as f64, 0.1 * ((v % 7) as f64)))
+            .collect();
+        (lower_pattern(m * m, &edges), points)
+    }
+
+    #[test]
+    fn the_parallel_dissection_is_the_sequential_one_and_a_valid_nested_dissection() {
+        let (pattern, points) = grid(90);
+        let n = points.len();
+        let one = dissect(pattern.as_ref(), &points, usize::MAX);
+        for parallel_min in [LEAF + 1, 100, PARALLEL_MIN] {
+            let many = dissect(pattern.as_ref(), &points, parallel_min);
+            assert_eq!(many.order, one.order, "parallel_min {parallel_min}");
+            assert_eq!(many.top, one.top);
+        }
+        // A permutation, and the first cut separates: no edge joins P₀ and P₁.
+        let mut seen = vec![false; n];
+        one.order.iter().for_each(|&v| seen[v] = true);
+        assert!(seen.iter().all(|&s| s));
+        assert_eq!(one.order.len(), n);
+        let [a, b, c] = one.top;
+        assert_eq!(a + b + c, n);
+        assert!(c > 0 && c < n / 10, "separator {c} of {n}");
+        let mut part = vec![0u8; n];
+        for (k, &v) in one.order.iter().enumerate() {
+            part[v] = if k < a {
+                0
+            } else if k < a + b {
+                1
+            } else {
+                2
+            };
+        }
+        let (ptr, adj) = symmetric_adjacency(pattern.as_ref());
+        for v in 0..n {
+            for &u in &adj[ptr[v]..ptr[v + 1]] {
+                assert!(part[u].min(part[v]) != 0 || part[u].max(part[v]) != 1);
+            }
+        }
+    }
 }
