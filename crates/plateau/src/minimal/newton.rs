@@ -1441,9 +1441,10 @@ impl NewtonSystem {
         Ok(basis)
     }
 
-    /// [`NewtonSystem::frames_at`] written into `basis`, whose allocation is reused: in the
-    /// chord corrections, where a new buffer of fresh pages each time cost 0.9–1.3 ms of the
-    /// 10k catenoid's 0.33 ms per call.
+    /// [`NewtonSystem::frames_at`] written into `basis`, whose allocation is reused. In the
+    /// chord corrections on the 10k catenoid a call with a new buffer (fresh pages) took
+    /// 0.83–1.33 ms, one with the buffer reused 0.33–0.41 ms
+    /// (`benches/results/2026-12-25-newton-startup-and-corrections.md`).
     fn frames_into(
         &self,
         mesh: &SurfaceMesh,
