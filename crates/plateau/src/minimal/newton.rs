@@ -1443,7 +1443,7 @@ impl NewtonSystem {
 
     /// [`NewtonSystem::frames_at`] written into `basis`, whose allocation is reused. In the
     /// chord corrections on the 10k catenoid a call with a new buffer (fresh pages) took
-    /// 0.83–1.33 ms, one with the buffer reused 0.33–0.41 ms
+    /// 0.83–1.33 ms, one with the buffer reused 0.2–0.6 ms
     /// (`benches/results/2026-12-25-newton-startup-and-corrections.md`).
     fn frames_into(
         &self,
