@@ -218,34 +218,21 @@ fn dissect(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::split::tests::lower_pattern;
+    use crate::linalg::split::tests::{grid, lower_pattern};
 
-    /// A triangulated m×m grid (each square cut along a diagonal) with its vertex positions.
-    fn grid(m: usize) -> (SymbolicSparseColMat<usize>, Vec<DVec3>) {
-        let id = |i: usize, j: usize| i * m + j;
-        let mut edges = Vec::new();
-        for i in 0..m {
-            for j in 0..m {
-                if j + 1 < m {
-                    edges.push((id(i, j), id(i, j + 1)));
-                }
-                if i + 1 < m {
-                    edges.push((id(i, j), id(i + 1, j)));
-                }
-                if i + 1 < m && j + 1 < m {
-                    edges.push((id(i, j), id(i + 1, j + 1)));
-                }
-            }
-        }
-        let points = (0..m * m)
-            .map(|v| DVec3::new((v / m) as f64, (v % m) as f64, 0.1 * ((v % 7) as f64)))
+    /// The triangulated m×m grid of the split tests ([`grid`]), its vertices at their integer
+    /// coordinates lifted off the plane a little.
+    fn lifted_grid(m: usize) -> (SymbolicSparseColMat<usize>, Vec<DVec3>) {
+        let (n, edges) = grid(m, m);
+        let points = (0..n)
+            .map(|v| DVec3::new((v % m) as f64, (v / m) as f64, 0.1 * ((v % 7) as f64)))
             .collect();
-        (lower_pattern(m * m, &edges), points)
+        (lower_pattern(n, &edges), points)
     }
 
     #[test]
     fn the_parallel_dissection_is_the_sequential_one_and_a_valid_nested_dissection() {
-        let (pattern, points) = grid(90);
+        let (pattern, points) = lifted_grid(90);
         let n = points.len();
         let one = dissect(pattern.as_ref(), &points, usize::MAX);
         for parallel_min in [LEAF + 1, 100, PARALLEL_MIN] {
