@@ -14,6 +14,8 @@
 
 use std::collections::VecDeque;
 
+use rayon::prelude::*;
+
 use super::{DVec3, Positions};
 use crate::mesh::{EdgeFlipper, HalfedgeId, MeshError, Subdivision, SurfaceMesh, VertexId};
 
@@ -59,8 +61,16 @@ pub const NON_DELAUNAY_TOLERANCE: f64 = 1e-3;
 /// Whether no interior edge's opposite angles sum to more than π + `tol` (radians), i.e.
 /// [`non_delaunay_edges`] is empty.
 pub fn is_delaunay(mesh: &SurfaceMesh, pos: &Positions, tol: f64) -> bool {
-    !mesh.edges().any(|e| violates_delaunay(mesh, pos, e, tol))
+    // Every Newton phase starts with this check: on two threads from a few thousand edges (the
+    // answer does not depend on how the edges are shared out).
+    !(0..mesh.n_edges() as u32)
+        .into_par_iter()
+        .with_min_len(EDGE_CHUNK)
+        .any(|e| violates_delaunay(mesh, pos, crate::mesh::EdgeId(e), tol))
 }
+
+/// Edges per task of [`is_delaunay`]'s parallel check.
+const EDGE_CHUNK: usize = 4096;
 
 /// Whether the interior edge e has opposite angles α + β > π + `tol`, found without the
 /// arctangents on most edges: with $\alpha = \operatorname{atan2}(|c_\alpha|, d_\alpha)$ and β
