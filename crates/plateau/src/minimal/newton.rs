@@ -1195,67 +1195,6 @@ fn carry_frames(basis: &mut [[DVec3; 3]], free: &[bool], normals: &VertexData<DV
     }
 }
 
-/// The nested dissection of the vertices (if any) and the normal block ordered by it, analysed,
-/// with its buffers being prepared ([`Block::prepare_in_background`]): the part of
-/// [`NewtonSystem::new`] that needs neither values nor frames, computed on a thread of its own
-/// while the first step computes its frames and linearises ([`NewtonSystem::ordered`] waits for
-/// it).
-struct Ordered {
-    dissected: Option<Dissection>,
-    normal: Block<f32>,
-}
-
-impl Ordered {
-    /// The dissection of the vertex adjacency `pattern` at `points` if `dissect`, and the normal
-    /// block of `k` DOFs per vertex on it.
-    fn compute(
-        pattern: &P1Pattern,
-        points: &[DVec3],
-        dissect: bool,
-        k: Vec<usize>,
-    ) -> Result<Self, MinimalError> {
-        let vertices = pattern.symbolic();
-        let dissected = dissect.then(|| dissection(vertices, points)).transpose()?;
-        let first = vec![0; k.len()];
-        let split = Some(LEVEL_SPLIT_MIN_DOFS);
-        let mut normal = Block::new(vertices, first, k, dissected.as_ref(), split)?;
-        normal.prepare_in_background();
-        Ok(Ordered { dissected, normal })
-    }
-
-    /// [`Ordered::compute`] on a thread of its own; `None` if none can be started (the caller
-    /// then computes it itself).
-    ///
-    /// The dissection and the split analysis run their halves under `rayon::join`, on the
-    /// global pool when the caller is not one of its workers: its waiting for the result
-    /// ([`NewtonSystem::ordered`]) then holds no worker. Called from a worker, the thread gets a
-    /// one-thread pool of its own instead, as [`Block::new_in_background`] does.
-    fn start(
-        pattern: Arc<P1Pattern>,
-        points: Vec<DVec3>,
-        dissect: bool,
-        k: Vec<usize>,
-    ) -> Option<std::thread::JoinHandle<Result<Self, MinimalError>>> {
-        let own_pool = match rayon::current_thread_index() {
-            Some(_) => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(1)
-                    .build()
-                    .ok()?,
-            ),
-            None => None,
-        };
-        let run = move || {
-            let compute = || Self::compute(&pattern, &points, dissect, k);
-            match own_pool {
-                Some(pool) => pool.install(compute),
-                None => compute(),
-            }
-        };
-        std::thread::Builder::new().spawn(run).ok()
-    }
-}
-
 /// The Newton system $B^\top(H + \mu L\otimes I)B$ on the free DOFs (Definition 47), in a frame
 /// that separates normal from tangential motion.
 ///
@@ -1286,8 +1225,9 @@ struct NewtonSystem {
     /// are accurate to ~1e-4), and half the memory traffic makes its factorisation and solves
     /// about twice as fast.
     rest: Block<f32>,
-    /// Whether the rest block's analysis is still to be started ([`NewtonSystem::start_rest`]).
-    rest_pending: bool,
+    /// The rest block's analysis while not yet started ([`NewtonSystem::start_rest`]), with the
+    /// expansion of the normal block's to try first.
+    rest_pending: Option<Option<Expansion>>,
     /// The principal tangential blocks: the T₁ and the T₂ components of the free vertices, each
     /// on the normal block's pattern and analysis, with the T₁–T₂ couplings left out
     /// ([`NewtonSystem::factor_principal`]); built on first use.
@@ -1317,9 +1257,6 @@ struct NewtonSystem {
     /// The nested dissection of the vertices that orders the blocks (`None`: AMD), kept for
     /// `coupled`.
     dissected: Option<Dissection>,
-    /// The dissection and the normal block with its analysis while they are being computed
-    /// ([`NewtonSystem::new`]); until then `normal` is its layout only.
-    ordering: Option<std::thread::JoinHandle<Result<Ordered, MinimalError>>>,
     /// Per vertex: its number of free DOFs (`tangent_basis`).
     dofs: Vec<usize>,
     /// The Hessian's blocks while they are being allocated (`hessian.blocks` is empty until
@@ -1343,10 +1280,13 @@ impl NewtonSystem {
         // blocks, AMD on small ones, where it is as good and the dissection's overhead dominates
         // (benches/results/2026-12-14-minimal.md).
         let n_free = free.iter().filter(|&&f| f).count();
-        let dissect = match ordering {
-            NewtonOrdering::Amd => false,
-            NewtonOrdering::NestedDissection => true,
-            _ => n_free >= NESTED_DISSECTION_MIN_DOFS,
+        let dissected = match ordering {
+            NewtonOrdering::Amd => None,
+            NewtonOrdering::NestedDissection => Some(dissection(vertices, pos.as_slice())?),
+            _ if n_free >= NESTED_DISSECTION_MIN_DOFS => {
+                Some(dissection(vertices, pos.as_slice())?)
+            }
+            _ => None,
         };
         let dofs = conditions.iter().map(|c| tangent_basis(c).0).collect();
         let rest_k: Vec<usize> = conditions
@@ -1354,31 +1294,28 @@ impl NewtonSystem {
             .zip(&free)
             .map(|(c, &f)| if f { 2 } else { tangent_basis(c).0 })
             .collect();
-        // The normal steps factor this block alone: split, it keeps both cores busy. The
-        // dissection and its analysis are computed on a thread of their own, beside the first
-        // step's frames and linearisation (`Ordered`); meanwhile the block is its layout.
-        let normal_k: Vec<usize> = free.iter().map(|&f| usize::from(f)).collect();
-        let normal = Block::layout(vertices, vec![0; n], normal_k.clone());
-        let points = pos.as_slice().to_vec();
-        let ordering = Ordered::start(Arc::clone(&pattern), points, dissect, normal_k.clone());
-        let (normal, dissected) = match ordering {
-            Some(_) => (normal, None),
-            None => {
-                let done = Ordered::compute(&pattern, pos.as_slice(), dissect, normal_k)?;
-                (done.normal, done.dissected)
-            }
-        };
+        // The normal steps factor this block alone: split, it keeps both cores busy. Its
+        // buffers are prepared while the first normal step linearises.
+        let mut normal = Block::new(
+            vertices,
+            vec![0; n],
+            free.iter().map(|&f| usize::from(f)).collect(),
+            dissected.as_ref(),
+            Some(LEVEL_SPLIT_MIN_DOFS),
+        )?;
         // The rest block is first factored at the first full step that does not take the
         // principal tangential blocks (`NewtonSystem::factor_principal`), if any: its analysis
         // (the larger one, two DOFs per free vertex) and its buffers are prepared then on their
         // own thread (`NewtonSystem::start_rest`), the analysis expanded from the normal
         // block's where it can be (`Expansion`). Both blocks are split at the dissection's
         // first cut when large (sequential below the split thresholds).
+        let rest_pending = Some(normal.expansion(&rest_k, 2, dissected.as_ref()));
         let rest = Block::layout(
             vertices,
             free.iter().map(|&f| usize::from(f)).collect(),
             rest_k,
         );
+        normal.prepare_in_background();
         let nnz = pattern.nnz();
         // The 3×3 blocks (72 bytes per slot: 101 MB at 200k vertices) are needed from the first
         // full step on: allocated and written on a thread of their own meanwhile, as the rest
@@ -1397,7 +1334,7 @@ impl NewtonSystem {
             free,
             normal,
             rest,
-            rest_pending: true,
+            rest_pending,
             principal: None,
             principal_on: false,
             principal_failed: false,
@@ -1408,22 +1345,8 @@ impl NewtonSystem {
             coupled: None,
             coupled_current: false,
             dissected,
-            ordering,
             dofs,
         })
-    }
-
-    /// Waits for the dissection and the normal block's analysis ([`Ordered`]). Called on the
-    /// solve's own thread before any factorisation, never inside a `rayon::join`: the analysis
-    /// may be running its halves on the global pool, whose workers must not wait for it.
-    fn ordered(&mut self) -> Result<(), MinimalError> {
-        if let Some(handle) = self.ordering.take() {
-            let Ordered { dissected, normal } = handle
-                .join()
-                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
-            (self.dissected, self.normal) = (dissected, normal);
-        }
-        Ok(())
     }
 
     /// Refills the Hessian blocks and the cotan Laplacian at `pos`.
@@ -1485,7 +1408,6 @@ impl NewtonSystem {
     /// `refactor` the last factorisation stays, for [`NewtonSystem::normal_newton_step`] to
     /// precondition the new matrix with (see [`KEEP_NORMAL_ITERATIONS`]).
     fn factor_normal_only(&mut self, mu: f64, refactor: bool) -> Result<bool, MinimalError> {
-        self.ordered()?;
         let (h, l, basis) = (&self.normal_hessian, &self.stiffness, &self.basis);
         let vertices = self.hessian.pattern.symbolic();
         let entry = |s: usize, j: usize, _| {
@@ -1595,7 +1517,6 @@ impl NewtonSystem {
     /// block costs about what the normal block does, the rest block about eight times that
     /// (two DOFs per vertex).
     fn factor_principal(&mut self, mu: f64) -> Result<Option<bool>, MinimalError> {
-        self.ordered()?;
         let pairable = self
             .rest
             .k
@@ -1660,9 +1581,8 @@ impl NewtonSystem {
     /// blocks, and the rest block is never analysed: at 10k vertices its analysis and buffers
     /// took about 30 ms of CPU beside the normal steps.
     fn start_rest(&mut self) {
-        if std::mem::take(&mut self.rest_pending) {
+        if let Some(expand) = self.rest_pending.take() {
             let (first, k) = (self.rest.first.clone(), self.rest.k.clone());
-            let expand = self.normal.expansion(&k, 2, self.dissected.as_ref());
             self.rest = Block::new_in_background(
                 &self.hessian.pattern,
                 first,
@@ -1677,7 +1597,6 @@ impl NewtonSystem {
     /// Factors the normal block (if `normal`) and the rest block (if `rest`) at damping `mu`,
     /// the two in parallel (`split::factor_many`); `Ok(false)` if one is not positive definite.
     fn factor(&mut self, mu: f64, normal: bool, rest: bool) -> Result<bool, MinimalError> {
-        self.ordered()?;
         if rest {
             self.start_rest();
         }
@@ -1727,7 +1646,6 @@ impl NewtonSystem {
     /// Factors the whole system at damping `mu` (building its pattern and symbolic
     /// factorisation on first use); `Ok(false)` if it is not positive definite.
     fn factor_coupled(&mut self, mu: f64) -> Result<bool, MinimalError> {
-        self.ordered()?;
         let vertices = self.hessian.pattern.symbolic();
         if self.coupled.is_none() {
             self.coupled = Some(Block::new(
@@ -3141,7 +3059,7 @@ mod tests {
         assert_eq!(sys.factor_principal(mu).unwrap(), Some(true));
         assert!(sys.principal_on);
         // The rest block was never needed.
-        assert!(sys.rest_pending && sys.rest.factor.is_none());
+        assert!(sys.rest_pending.is_some() && sys.rest.factor.is_none());
         let g = geometry::area_gradient(&mesh, &b);
         let delta = converged_full_step(&sys, &g, mu);
         // Newton's step, in the aligned frames (the step itself does not depend on them).
