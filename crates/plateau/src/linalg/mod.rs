@@ -43,6 +43,25 @@ pub use ldlt::{Inertia, Ldlt};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{MatMut, MatRef};
 
+/// Looks up, once per process and on a thread of its own, what faer's dense kernels read on
+/// their first call: the cache sizes, which its x86 matrix product reads from
+/// `/sys/devices/system/cpu/*/cache` into a process-wide `OnceLock` (1.4–1.5 ms on the benchmark
+/// VM). The first sparse factorisation of a solve calls those kernels for its supernodes, with its
+/// other half waiting on that lock meanwhile; started when a solve starts, the reads overlap its
+/// set-up instead (`benches/results/2026-12-25-first-factorisation.md`). A no-op after the first
+/// call, or if no thread can be started.
+pub fn warm_up() {
+    static STARTED: std::sync::Once = std::sync::Once::new();
+    STARTED.call_once(|| {
+        let _detached = std::thread::Builder::new().spawn(|| {
+            // Above faer's threshold for its small-matrix kernels (16³ multiply-adds), so the
+            // product goes through the kernels that read the cache sizes.
+            let a = faer::Mat::<f64>::zeros(17, 17);
+            std::hint::black_box(&a * &a);
+        });
+    });
+}
+
 /// The order of the unknowns that follows the vertex order `order` when vertex v holds `k[v]`
 /// consecutive unknowns from `offset[v]`, each vertex's kept together (its blocks are dense).
 pub(crate) fn dof_order(order: &[usize], offset: &[usize], k: &[usize]) -> Vec<usize> {

@@ -759,6 +759,7 @@ impl<'a> Run<'a> {
         problem: &'a MinimalProblem,
         settings: &'a MinimalSettings,
     ) -> Result<Self, MinimalError> {
+        crate::linalg::warm_up();
         problem.validate()?;
         settings.validate()?;
         if let Some(centre) = scaling_centre(&problem.mesh, &problem.conditions, &problem.initial) {
