@@ -319,24 +319,52 @@ fn permute_lower(
     for c in 0..m {
         col_ptr[c + 1] += col_ptr[c];
     }
+    // Rows and their source positions in two arrays, sorted column by column (no array of
+    // pairs: on this machine every fresh page costs about 3.3 µs, and the pairs were 16 bytes an
+    // entry that only the unzip read).
     let mut next = col_ptr.clone();
-    let mut entries = vec![(0usize, 0usize); col_ptr[m]];
+    let mut row_idx = vec![0usize; col_ptr[m]];
+    let mut slots = vec![0usize; col_ptr[m]];
     for j in 0..m {
         for (pos, &i) in a.col_range(j).zip(a.row_idx_of_col_raw(j)) {
             let (r, c) = (new_of[i].max(new_of[j]), new_of[i].min(new_of[j]));
-            entries[next[c]] = (r, pos);
+            (row_idx[next[c]], slots[next[c]]) = (r, pos);
             next[c] += 1;
         }
     }
+    let mut pairs = Vec::new();
     for c in 0..m {
-        entries[col_ptr[c]..col_ptr[c + 1]].sort_unstable();
+        let range = col_ptr[c]..col_ptr[c + 1];
+        let (rows, from) = (&mut row_idx[range.clone()], &mut slots[range]);
+        if rows.len() <= SORT_BY_INSERTION {
+            // Rows are distinct: insertion sort of both arrays by row.
+            for k in 1..rows.len() {
+                let (r, p) = (rows[k], from[k]);
+                let mut i = k;
+                while i > 0 && rows[i - 1] > r {
+                    (rows[i], from[i]) = (rows[i - 1], from[i - 1]);
+                    i -= 1;
+                }
+                (rows[i], from[i]) = (r, p);
+            }
+        } else {
+            pairs.clear();
+            pairs.extend(rows.iter().copied().zip(from.iter().copied()));
+            pairs.sort_unstable();
+            for ((r, p), (row, slot)) in pairs.iter().zip(rows.iter_mut().zip(from.iter_mut())) {
+                (*row, *slot) = (*r, *p);
+            }
+        }
     }
-    let (row_idx, slots) = entries.into_iter().unzip();
     (
         SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx),
         slots,
     )
 }
+
+/// Columns of at most this many entries are sorted in place by [`permute_lower`] (a surface's
+/// columns hold its vertex degrees, 3–8 entries, or three times that with 3×3 blocks).
+const SORT_BY_INSERTION: usize = 32;
 
 /// A symmetric pattern renumbered once into the elimination order of its ordering, with the
 /// symbolic factorisation of the renumbered matrix under the identity: a caller that refactors
@@ -408,7 +436,11 @@ impl<A> Renumbered<A> {
     ) -> Result<Self, SolveError> {
         let new_of = inverse_permutation(&fwd, pattern.nrows())?;
         let (renumbered, slots) = permute_lower(pattern, &new_of);
-        let dest = scatter(&(0..slots.len()).collect::<Vec<_>>(), &slots);
+        // dest[slots[q]] = q: the inverse of `slots`.
+        let mut dest = vec![0; slots.len()];
+        for (q, &p) in slots.iter().enumerate() {
+            dest[p] = q;
+        }
         Ok(Renumbered {
             symbolic: analyse(renumbered.as_ref())?,
             pattern: renumbered,

@@ -82,6 +82,26 @@ pub(crate) fn dof_offsets(k: &[usize]) -> (Vec<usize>, usize) {
     (offset, n_dofs)
 }
 
+/// The numbering of [`dof_pattern`] without the pattern: `(offset, number of DOFs, number of
+/// stored entries)`.
+pub(crate) fn dof_layout(
+    vertices: SymbolicSparseColMatRef<'_, usize>,
+    k: &[usize],
+) -> (Vec<usize>, usize, usize) {
+    let (offset, n_dofs) = dof_offsets(k);
+    let mut nnz = 0;
+    for j in 0..k.len() {
+        for &i in vertices.row_idx_of_col_raw(j) {
+            nnz += match i.cmp(&j) {
+                std::cmp::Ordering::Less => 0,
+                std::cmp::Ordering::Equal => k[j] * (k[j] + 1) / 2,
+                std::cmp::Ordering::Greater => k[i] * k[j],
+            };
+        }
+    }
+    (offset, n_dofs, nnz)
+}
+
 /// The lower triangle of a symmetric system with `k[v]` DOFs at vertex v on the vertex adjacency
 /// `vertices` (every pair of DOFs at adjacent or equal vertices coupled), the DOFs of a vertex
 /// numbered consecutively from `offset[v]`; returns `(offset, pattern)`, rows sorted in each
@@ -91,9 +111,12 @@ pub(crate) fn dof_pattern(
     k: &[usize],
 ) -> (Vec<usize>, SymbolicSparseColMat<usize>) {
     let n = k.len();
-    let (offset, n_dofs) = dof_offsets(k);
-    let mut col_ptr = vec![0usize];
-    let mut row_idx = Vec::new();
+    // Sized in advance: grown by doubling, the arrays would touch twice their pages, each fresh
+    // one costing about 3.3 µs on this machine.
+    let (offset, n_dofs, nnz) = dof_layout(vertices, k);
+    let mut col_ptr = Vec::with_capacity(n_dofs + 1);
+    col_ptr.push(0usize);
+    let mut row_idx = Vec::with_capacity(nnz);
     for j in 0..n {
         for b in 0..k[j] {
             for &i in vertices.row_idx_of_col_raw(j) {

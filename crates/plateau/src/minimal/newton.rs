@@ -106,8 +106,8 @@ use crate::linalg::cholesky::{check_finite, Renumbered};
 use crate::linalg::nested_dissection::{dissection, Dissection};
 use crate::linalg::split;
 use crate::linalg::{
-    dof_offsets, dof_pattern, sym_lower_mul_add_slice, CholeskyOptions, Condition, FactorScalar,
-    SolveError, SymmetricOrdering,
+    dof_layout, dof_offsets, dof_pattern, sym_lower_mul_add_slice, CholeskyOptions, Condition,
+    FactorScalar, SolveError, SymmetricOrdering,
 };
 use crate::mesh::{subdivide, SurfaceMesh, VertexData, VertexId};
 
@@ -604,27 +604,6 @@ impl<T: FactorScalar> Analysis<T> {
         }
         self.done.as_ref().map(Option::as_ref).map_err(Clone::clone)
     }
-}
-
-/// The numbering of [`dof_pattern`] without the pattern: `(offset, number of DOFs, number of
-/// stored entries)`.
-fn dof_layout(
-    vertices: SymbolicSparseColMatRef<'_, usize>,
-    k: &[usize],
-) -> (Vec<usize>, usize, usize) {
-    let n = k.len();
-    let (offset, n_dofs) = dof_offsets(k);
-    let mut nnz = 0;
-    for j in 0..n {
-        for &i in vertices.row_idx_of_col_raw(j) {
-            nnz += match i.cmp(&j) {
-                std::cmp::Ordering::Less => 0,
-                std::cmp::Ordering::Equal => k[j] * (k[j] + 1) / 2,
-                std::cmp::Ordering::Greater => k[i] * k[j],
-            };
-        }
-    }
-    (offset, n_dofs, nnz)
 }
 
 impl<T: FactorScalar> Block<T> {
