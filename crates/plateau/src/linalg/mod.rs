@@ -111,8 +111,8 @@ pub(crate) fn dof_pattern(
     k: &[usize],
 ) -> (Vec<usize>, SymbolicSparseColMat<usize>) {
     let n = k.len();
-    // Sized in advance: grown by doubling, the arrays would touch twice their pages, each fresh
-    // one costing about 3.3 µs on this machine.
+    // Sized in advance: grown by doubling, the arrays would touch twice their pages (about
+    // 3.3 µs a fresh page on the benchmark VM, `benches/results/2026-12-24-allocator-cold.md`).
     let (offset, n_dofs, nnz) = dof_layout(vertices, k);
     let mut col_ptr = Vec::with_capacity(n_dofs + 1);
     col_ptr.push(0usize);
