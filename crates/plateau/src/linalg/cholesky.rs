@@ -320,10 +320,11 @@ fn permute_lower(
         col_ptr[c + 1] += col_ptr[c];
     }
     // Rows and their source positions in two arrays, sorted column by column in place: an array
-    // of pairs for the whole pattern (16 bytes an entry, read only to be split) cost more in fresh
-    // pages (about 3.3 µs a page on the benchmark VM, `benches/results/2026-12-24-allocator-cold.md`)
-    // than its sort, and sorting every column through a scratch of pairs took 1.27–1.72 ms against
-    // 1.24–1.37 ms in place on the 10k catenoid's normal block.
+    // of pairs for the whole pattern (16 bytes an entry, read only to be split) cost more in
+    // fresh pages (about 3.3 µs a page on the benchmark VM,
+    // `benches/results/2026-12-24-allocator-cold.md`) than its sort, and sorting every column
+    // through a scratch of pairs took 1.27–1.72 ms against 1.24–1.37 ms in place on the 10k
+    // catenoid's normal block.
     let mut next = col_ptr.clone();
     let mut row_idx = vec![0usize; col_ptr[m]];
     let mut slots = vec![0usize; col_ptr[m]];
