@@ -310,8 +310,6 @@ fn fill_blocks(
 /// Vertices per parallel task of the per-vertex passes of the Newton system (gathers, scatters
 /// and the products of its conjugate gradients); each vertex's result depends on no chunking.
 const VERTEX_CHUNK: usize = 4096;
-/// Stored entries per parallel task in [`NewtonSystem::assemble_principal`].
-const ENTRY_CHUNK: usize = 4096;
 
 /// Faces per batch of [`by_face`]: its buffer stays in the cache.
 const FACE_BATCH: usize = 2048;
@@ -666,9 +664,10 @@ impl<T: FactorScalar> Block<T> {
         })
     }
 
-    /// A block with this one's DOFs per vertex, numbering and analysis (cloned), on frame vector
+    /// A block with this one's DOFs per vertex, numbering and analysis (shared), on frame vector
     /// `first` of every vertex: the principal tangential blocks ([`NewtonSystem::factor_principal`]);
-    /// `None` while this block's analysis is not done here.
+    /// `None` while this block's analysis is not done here. At 10k vertices the two siblings
+    /// took 1.0–1.3 ms with the analysis cloned, 0.2–0.3 ms with it shared.
     fn sibling(&self, first: usize) -> Option<Self> {
         let analysis = Arc::clone(self.symbolic.known()?);
         Some(Block {
@@ -875,8 +874,11 @@ impl<T: FactorScalar> Block<T> {
         vertices: SymbolicSparseColMatRef<'_, usize>,
         column: impl Fn(usize, usize, usize) -> E,
     ) -> Result<(), MinimalError> {
-        if !self.values_ready()? {
+        if self.symbolic.get()?.is_none() {
             return Ok(());
+        }
+        if let Some(values) = self.symbolic.values.take() {
+            self.values = values;
         }
         let analysis = self.symbolic.known().expect("analysed above");
         let mut out = 0;
@@ -896,54 +898,12 @@ impl<T: FactorScalar> Block<T> {
             }
         }
         debug_assert_eq!(out, self.values.len());
-        self.check_values()
-    }
-
-    /// Waits for the block's analysis and takes the values buffer prepared with it; `false` for
-    /// a block without DOFs.
-    fn values_ready(&mut self) -> Result<bool, MinimalError> {
-        if self.symbolic.get()?.is_none() {
-            return Ok(false);
-        }
-        if let Some(values) = self.symbolic.values.take() {
-            self.values = values;
-        }
-        Ok(true)
-    }
-
-    /// Checks the assembled values finite (nothing for a block without DOFs or not analysed).
-    fn check_values(&self) -> Result<(), MinimalError> {
         // The matrix is built on the analysed pattern: only its values need checking.
-        if let Some(analysis) = self.symbolic.known() {
-            check_finite(SparseColMatRef::new(
-                analysis.pattern.as_ref(),
-                &self.values,
-            ))?;
-        }
+        check_finite(SparseColMatRef::new(
+            analysis.pattern.as_ref(),
+            &self.values,
+        ))?;
         Ok(())
-    }
-
-    /// For a block of at most one DOF per vertex (the normal block), the source of each of its
-    /// stored values in storage order: the vertex-pattern slot s of entry (i, j), i ≥ j, and its
-    /// column j, as [`Block::assemble_with`] visits them. `None` if the block is not analysed,
-    /// has a vertex with more DOFs, or its slots do not fit in `u32`.
-    fn entry_sources(&self, vertices: SymbolicSparseColMatRef<'_, usize>) -> Option<Vec<[u32; 2]>> {
-        let analysis = self.symbolic.known()?;
-        let narrow = |v: usize| u32::try_from(v).ok();
-        if self.k.iter().any(|&k| k > 1) || narrow(vertices.row_idx().len()).is_none() {
-            return None;
-        }
-        let mut sources = vec![[0; 2]; self.values.len()];
-        let mut out = 0;
-        for j in (0..self.k.len()).filter(|&j| self.k[j] == 1) {
-            for (s, &i) in vertices.col_range(j).zip(vertices.row_idx_of_col_raw(j)) {
-                if i >= j && self.k[i] == 1 {
-                    sources[analysis.dest[out]] = [narrow(s)?, narrow(j)?];
-                    out += 1;
-                }
-            }
-        }
-        (out == sources.len()).then_some(sources)
     }
 
     /// The factorisation of the assembled values (after [`Block::assemble_with`]); `None` for a
@@ -1255,11 +1215,6 @@ struct NewtonSystem {
     /// on the normal block's pattern and analysis, with the T₁–T₂ couplings left out
     /// ([`NewtonSystem::factor_principal`]); built on first use.
     principal: Option<Box<[Block<f32>; 2]>>,
-    /// The entries of the normal block's values, which the principal blocks share, in storage
-    /// order: each the Hessian slot it comes from and that slot's column
-    /// ([`Block::entry_sources`]); built with the principal blocks, empty if they are not (or
-    /// the slots do not fit in `u32`).
-    principal_sources: Vec<[u32; 2]>,
     /// Whether the current full step's tangential factors are the principal blocks' (else the
     /// rest block's).
     principal_on: bool,
@@ -1364,7 +1319,6 @@ impl NewtonSystem {
             rest,
             rest_pending,
             principal: None,
-            principal_sources: Vec::new(),
             principal_on: false,
             principal_failed: false,
             rest_current: false,
@@ -1560,12 +1514,28 @@ impl NewtonSystem {
                 return Ok(None);
             };
             self.principal = Some(Box::new([t1, t2]));
-            let vertices = self.hessian.pattern.symbolic();
-            self.principal_sources = self.normal.entry_sources(vertices).unwrap_or_default();
         }
         self.align_frames();
-        self.assemble_principal(mu)?;
+        let op = Operator {
+            hessian: &self.hessian.blocks,
+            stiffness: &self.stiffness,
+            mu,
+        };
+        let vertices = self.hessian.pattern.symbolic();
+        let basis = &self.basis;
         let [t1, t2] = &mut **self.principal.as_mut().expect("built above");
+        let (n, (a, b)) = rayon::join(
+            || self.normal.assemble(vertices, op, basis),
+            || {
+                rayon::join(
+                    || t1.assemble(vertices, op, basis),
+                    || t2.assemble(vertices, op, basis),
+                )
+            },
+        );
+        n?;
+        a?;
+        b?;
         let jobs: Vec<_> = [self.normal.job(), t1.job(), t2.job()]
             .into_iter()
             .flatten()
@@ -1579,57 +1549,6 @@ impl NewtonSystem {
         self.rest_current = false;
         self.principal_on = ok;
         Ok(Some(ok))
-    }
-
-    /// Assembles the normal block and the two principal blocks at damping `mu` in the current
-    /// frames: in one pass over their shared storage order, in parallel, each slot's block of
-    /// $H + \mu L\otimes I$ computed once for the three (with the entries
-    /// [`Block::assemble`] gives, bit for bit); block by block, the three in parallel, where
-    /// the sources are not known. At 10k vertices the three assemblies took 1.5–2.8 ms on two
-    /// threads, 0.6–0.9 ms each.
-    fn assemble_principal(&mut self, mu: f64) -> Result<(), MinimalError> {
-        let op = Operator {
-            hessian: &self.hessian.blocks,
-            stiffness: &self.stiffness,
-            mu,
-        };
-        let vertices = self.hessian.pattern.symbolic();
-        let basis = &self.basis;
-        let [t1, t2] = &mut **self.principal.as_mut().expect("principal blocks built");
-        let normal = &mut self.normal;
-        let sources = &self.principal_sources;
-        let ready = normal.values_ready()? && t1.values_ready()? && t2.values_ready()?;
-        if !ready || sources.len() != normal.values.len() {
-            let (n, (a, b)) = rayon::join(
-                || normal.assemble(vertices, op, basis),
-                || {
-                    rayon::join(
-                        || t1.assemble(vertices, op, basis),
-                        || t2.assemble(vertices, op, basis),
-                    )
-                },
-            );
-            return n.and(a).and(b);
-        }
-        let rows = vertices.row_idx();
-        normal
-            .values
-            .par_chunks_mut(ENTRY_CHUNK)
-            .zip(t1.values.par_chunks_mut(ENTRY_CHUNK))
-            .zip(t2.values.par_chunks_mut(ENTRY_CHUNK))
-            .zip(sources.par_chunks(ENTRY_CHUNK))
-            .for_each(|(((n, a), b), sources)| {
-                for (((n, a), b), &[s, j]) in n.iter_mut().zip(a).zip(b).zip(sources) {
-                    let (s, j) = (s as usize, j as usize);
-                    let (i, block) = (rows[s], op.block(s));
-                    let entry = |c: usize| basis[i][c].dot(block * basis[j][c]);
-                    (*n, *a, *b) = (entry(0), entry(1), entry(2));
-                }
-            });
-        for block in [&*normal, &*t1, &*t2] {
-            block.check_values()?;
-        }
-        Ok(())
     }
 
     fn operator(&self, mu: f64) -> Operator<'_> {
@@ -3109,29 +3028,6 @@ mod tests {
         }
         // The frames did turn (the old T₁ is not already an eigenvector).
         assert!(turned > 0.1, "{turned}");
-    }
-
-    #[test]
-    fn the_principal_blocks_one_pass_assembly_is_the_blocks_own_bit_for_bit() {
-        let (mesh, a) = test_util::grid(6, 5, 0.2, 0.35, 3);
-        let conditions = super::super::pinkall_polthier::boundary_fixed(&mesh, &a);
-        let b = bent(&a, &conditions, 0.05);
-        let mut sys = NewtonSystem::new(&mesh, &conditions, &b, NewtonOrdering::Auto).unwrap();
-        let mu = 0.05;
-        sys.set_frames(&mesh, &b).unwrap();
-        sys.linearise(&mesh, &b, 1).unwrap();
-        assert_eq!(sys.factor_principal(mu).unwrap(), Some(true));
-        assert_eq!(sys.principal_sources.len(), sys.normal.values.len());
-        let fused: Vec<Vec<f64>> = sys.blocks().iter().map(|b| b.values.clone()).collect();
-        assert!(fused.iter().all(|v| v.iter().any(|&x| x != 0.0)));
-        let op = sys.operator(mu);
-        let vertices = sys.hessian.pattern.symbolic();
-        let mut blocks = vec![sys.normal.sibling(0).unwrap()];
-        blocks.extend([1, 2].map(|c| sys.normal.sibling(c).unwrap()));
-        for (block, fused) in blocks.iter_mut().zip(&fused) {
-            block.assemble(vertices, op, &sys.basis).unwrap();
-            assert_eq!(&block.values, fused);
-        }
     }
 
     #[test]
