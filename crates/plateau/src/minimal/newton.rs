@@ -623,10 +623,22 @@ impl<T: FactorScalar> Block<T> {
         dissected: Option<&Dissection>,
         split_min: Option<usize>,
     ) -> Result<Self, MinimalError> {
+        let (_, pattern) = dof_pattern(vertices, &k);
+        Self::with_pattern(vertices, first, k, pattern.as_ref(), dissected, split_min)
+    }
+
+    /// [`Block::new`] with the block's [`dof_pattern`] given.
+    fn with_pattern(
+        vertices: SymbolicSparseColMatRef<'_, usize>,
+        first: Vec<usize>,
+        k: Vec<usize>,
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        dissected: Option<&Dissection>,
+        split_min: Option<usize>,
+    ) -> Result<Self, MinimalError> {
         let mut block = Self::layout(vertices, first, k);
         if let Some((options, cut)) = block.plan(dissected, split_min) {
-            let (_, pattern) = dof_pattern(vertices, &block.k);
-            let analysis = split::analyse(pattern.as_ref(), &options, cut, split_min)?;
+            let analysis = split::analyse(pattern, &options, cut, split_min)?;
             block.symbolic = Analysis::ready(Some(Arc::new(analysis)));
         }
         Ok(block)
@@ -1248,6 +1260,7 @@ struct NewtonSystem {
 }
 
 impl NewtonSystem {
+    #[cfg(test)]
     fn new(
         mesh: &SurfaceMesh,
         conditions: &[Condition],
@@ -1255,6 +1268,17 @@ impl NewtonSystem {
         ordering: NewtonOrdering,
     ) -> Result<Self, MinimalError> {
         let pattern = Arc::new(P1Pattern::new(mesh));
+        Self::with_pattern(pattern, mesh, conditions, pos, ordering)
+    }
+
+    /// The system of `mesh` with `pattern` its vertex adjacency ([`P1Pattern::new`]).
+    fn with_pattern(
+        pattern: Arc<P1Pattern>,
+        mesh: &SurfaceMesh,
+        conditions: &[Condition],
+        pos: &Positions,
+        ordering: NewtonOrdering,
+    ) -> Result<Self, MinimalError> {
         let n = mesh.n_vertices();
         let free: Vec<bool> = conditions.iter().map(|c| *c == Condition::Free).collect();
         let basis = conditions.iter().map(|c| tangent_basis(c).1).collect();
@@ -1263,14 +1287,22 @@ impl NewtonSystem {
         // blocks, AMD on small ones, where it is as good and the dissection's overhead dominates
         // (benches/results/2026-12-14-minimal.md).
         let n_free = free.iter().filter(|&&f| f).count();
-        let dissected = match ordering {
-            NewtonOrdering::Amd => None,
-            NewtonOrdering::NestedDissection => Some(dissection(vertices, pos.as_slice())?),
-            _ if n_free >= NESTED_DISSECTION_MIN_DOFS => {
-                Some(dissection(vertices, pos.as_slice())?)
-            }
-            _ => None,
+        let dissect = match ordering {
+            NewtonOrdering::Amd => false,
+            NewtonOrdering::NestedDissection => true,
+            _ => n_free >= NESTED_DISSECTION_MIN_DOFS,
         };
+        // The normal block's pattern does not depend on the order: built beside the dissection.
+        let normal_k: Vec<usize> = free.iter().map(|&f| usize::from(f)).collect();
+        let (dissected, (_, normal_pattern)) = rayon::join(
+            || {
+                dissect
+                    .then(|| dissection(vertices, pos.as_slice()))
+                    .transpose()
+            },
+            || dof_pattern(vertices, &normal_k),
+        );
+        let dissected = dissected?;
         let dofs = conditions.iter().map(|c| tangent_basis(c).0).collect();
         let rest_k: Vec<usize> = conditions
             .iter()
@@ -1279,10 +1311,11 @@ impl NewtonSystem {
             .collect();
         // The normal steps factor this block alone: split, it keeps both cores busy. Its
         // buffers are prepared while the first normal step linearises.
-        let mut normal = Block::new(
+        let mut normal = Block::with_pattern(
             vertices,
             vec![0; n],
-            free.iter().map(|&f| usize::from(f)).collect(),
+            normal_k,
+            normal_pattern.as_ref(),
             dissected.as_ref(),
             Some(LEVEL_SPLIT_MIN_DOFS),
         )?;
@@ -1934,7 +1967,11 @@ fn newton_phase(run: &mut Run<'_>, coupled: &mut bool) -> Result<NewtonEnd, Mini
     let t0 = Instant::now();
     let problem = run.problem;
     let mesh = &Arc::clone(&run.mesh);
-    let mut sys = NewtonSystem::new(
+    let pattern = run
+        .take_vertex_pattern()
+        .unwrap_or_else(|| Arc::new(P1Pattern::new(mesh)));
+    let mut sys = NewtonSystem::with_pattern(
+        pattern,
         mesh,
         &problem.conditions,
         &run.m,
@@ -2648,11 +2685,11 @@ fn solve_connectivity<'a>(
     settings: &'a MinimalSettings,
     observer: impl FnMut(&IterationRecord, &SurfaceMesh, &Positions) -> ControlFlow<()> + 'a,
 ) -> Result<MinimalResult, MinimalError> {
-    let mut run = Run::start(problem, settings)?;
-    run.observer = Box::new(observer);
-    let mut slow = 0;
     // A switch ratio of 1 or more means Newton from the start.
     let newton_at_once = settings.newton && settings.switch_ratio >= 1.0;
+    let mut run = Run::start_with(problem, settings, newton_at_once)?;
+    run.observer = Box::new(observer);
+    let mut slow = 0;
     if !newton_at_once {
         run.pinkall_polthier_phase(|h| {
             if !settings.newton {

@@ -22,6 +22,7 @@ use std::time::Instant;
 use super::mean_curvature::check_positions;
 use super::newton::outer;
 use super::MinimalError;
+use crate::fem::P1Pattern;
 use crate::geometry::{self, DVec3, Positions};
 use crate::harmonic::P1HarmonicSolver;
 use crate::linalg::Condition;
@@ -752,12 +753,27 @@ pub(crate) struct Run<'a> {
     pub(crate) observer: Box<Observer<'a>>,
     /// Whether the observer asked to stop.
     pub(crate) interrupted: bool,
+    /// The vertex adjacency pattern of `mesh` when it was built ahead ([`Run::start_with`]),
+    /// with the mesh it belongs to, until Newton's phase takes it
+    /// ([`Run::take_vertex_pattern`]).
+    vertex_pattern: Option<(Arc<SurfaceMesh>, Arc<P1Pattern>)>,
 }
 
 impl<'a> Run<'a> {
     pub(crate) fn start(
         problem: &'a MinimalProblem,
         settings: &'a MinimalSettings,
+    ) -> Result<Self, MinimalError> {
+        Self::start_with(problem, settings, false)
+    }
+
+    /// [`Run::start`], with the vertex adjacency pattern of the problem's mesh built beside its
+    /// passes if `vertex_pattern` (for a Newton phase that starts at once: at 10k vertices
+    /// `P1Pattern::new` is 1.5–2 ms of one thread, the passes here run on two).
+    pub(crate) fn start_with(
+        problem: &'a MinimalProblem,
+        settings: &'a MinimalSettings,
+        vertex_pattern: bool,
     ) -> Result<Self, MinimalError> {
         crate::linalg::warm_up();
         problem.validate()?;
@@ -780,7 +796,7 @@ impl<'a> Run<'a> {
         );
         degenerate?;
         let gn = free_gradient_norm(&problem.conditions, &g);
-        let ((area, mean_edge), own) = rayon::join(
+        let ((area, mean_edge), (own, pattern)) = rayon::join(
             || {
                 let lengths = geometry::edge_lengths(mesh, &m);
                 let sum = lengths.as_slice().iter().sum::<f64>();
@@ -789,8 +805,14 @@ impl<'a> Run<'a> {
                     sum / lengths.len().max(1) as f64,
                 )
             },
-            || Arc::new(mesh.clone()),
+            || {
+                rayon::join(
+                    || Arc::new(mesh.clone()),
+                    || vertex_pattern.then(|| Arc::new(P1Pattern::new(mesh))),
+                )
+            },
         );
+        let vertex_pattern = pattern.map(|p| (Arc::clone(&own), p));
         Ok(Run {
             problem,
             mesh: own,
@@ -810,7 +832,17 @@ impl<'a> Run<'a> {
             already_converged: gn <= settings.absolute_tolerance * mean_edge,
             observer: Box::new(|_, _, _| ControlFlow::Continue(())),
             interrupted: false,
+            vertex_pattern,
         })
+    }
+
+    /// The vertex adjacency pattern built by [`Run::start_with`], if it is still that of the
+    /// current connectivity (no flips or openings since); taken, so that the run holds no old
+    /// mesh.
+    pub(crate) fn take_vertex_pattern(&mut self) -> Option<Arc<P1Pattern>> {
+        self.vertex_pattern
+            .take()
+            .and_then(|(mesh, pattern)| Arc::ptr_eq(&mesh, &self.mesh).then_some(pattern))
     }
 
     pub(crate) fn ratio(&self) -> f64 {
