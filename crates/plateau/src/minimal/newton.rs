@@ -3433,6 +3433,27 @@ mod tests {
     }
 
     #[test]
+    fn the_vertex_pattern_built_ahead_is_the_meshs_and_only_for_its_connectivity() {
+        let (mesh, pos) = test_util::grid(5, 4, 0.2, 0.35, 7);
+        let problem = MinimalProblem::fixed_boundary(mesh.clone(), pos).unwrap();
+        let settings = MinimalSettings::default();
+        let mut run = Run::start(&problem, &settings).unwrap();
+        assert!(run.take_vertex_pattern().is_none());
+        let mut run = Run::start_with(&problem, &settings, true).unwrap();
+        let ahead = run.take_vertex_pattern().expect("built ahead");
+        let own = P1Pattern::new(&mesh);
+        let (a, b) = (ahead.symbolic(), own.symbolic());
+        assert_eq!(a.col_ptr(), b.col_ptr());
+        assert_eq!(a.row_idx(), b.row_idx());
+        assert_eq!(ahead.halfedge_slots(), own.halfedge_slots());
+        // Taken once; and not handed to a phase on another connectivity (a flip, an opening).
+        assert!(run.take_vertex_pattern().is_none());
+        let mut run = Run::start_with(&problem, &settings, true).unwrap();
+        run.mesh = Arc::new((*run.mesh).clone());
+        assert!(run.take_vertex_pattern().is_none());
+    }
+
+    #[test]
     fn a_failed_full_step_is_corrected_before_it_is_shortened() {
         // The mechanism of the second-order correction in `line_search`, with synthetic
         // corrections: steepest descent on a bumpy grid, long enough that t = 1 raises the area
