@@ -1,13 +1,14 @@
 //! Assembly of the cotangent stiffness and lumped mass from scratch, and re-filling stiffness
 //! values into an existing pattern, on seeded jittered tori of about 10k, 100k and 1M vertices;
 //! plus a plain memory copy of the same byte count as the refill's and the assembly's minimal
-//! memory traffic (the memory-traffic floor).
+//! memory traffic (the memory-traffic floor); and the area gradient (Polthier eq. (3.3)), which
+//! the minimal-surface solvers evaluate at every trial surface.
 
 mod bench_mesh;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use plateau::fem;
-use plateau::geometry::DVec3;
+use plateau::geometry::{self, DVec3};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -43,6 +44,9 @@ fn operators(c: &mut Criterion) {
         });
         g.bench_function(BenchmarkId::new("pattern_only", n), |b| {
             b.iter(|| black_box(fem::P1Pattern::new(black_box(&mesh))))
+        });
+        g.bench_function(BenchmarkId::new("area_gradient", n), |b| {
+            b.iter(|| black_box(geometry::area_gradient(black_box(&mesh), black_box(&moved))))
         });
 
         // Minimal traffic of a refill: read positions, triangles, halfedge slots, diagonal slots
